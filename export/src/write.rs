@@ -1,0 +1,105 @@
+//! Blob writer: preamble, postcard body with aligned parameters, CRC trailer.
+
+use crate::{AlignedBytes, PolicySpec};
+use std::fmt;
+use wakesteer_runtime::blob::{
+    ActorRecord, LayerRecord, CRC32, FORMAT_VERSION, MAGIC, PREAMBLE_LEN, TRAILER_LEN,
+};
+use wakesteer_runtime::{BlobError, Policy};
+
+/// Why a blob could not be built.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ExportError {
+    /// The arrays do not match the declared shapes.
+    Shape(String),
+    /// The runtime's parser rejected the result.
+    Invalid(BlobError),
+}
+
+impl fmt::Display for ExportError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ExportError::Shape(s) => write!(f, "shape error: {s}"),
+            ExportError::Invalid(e) => write!(f, "the runtime rejects this policy: {e}"),
+        }
+    }
+}
+
+impl std::error::Error for ExportError {}
+
+/// Length in bytes of postcard's varint encoding of `n`.
+fn varint_len(mut n: usize) -> usize {
+    let mut k = 1;
+    while n >= 0x80 {
+        n >>= 7;
+        k += 1;
+    }
+    k
+}
+
+/// Build the blob and validate it with `Policy::from_bytes`.
+pub fn build_blob(spec: &PolicySpec) -> Result<Vec<u8>, ExportError> {
+    let mut out = Vec::with_capacity(1024);
+    out.extend_from_slice(&MAGIC);
+    out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+    out.extend_from_slice(&0u16.to_le_bytes());
+    out.extend_from_slice(&0u32.to_le_bytes()); // total length, patched below
+    debug_assert_eq!(out.len(), PREAMBLE_LEN);
+    let ser = |out: &mut Vec<u8>, bytes: Vec<u8>| out.extend_from_slice(&bytes);
+    let enc = |e: postcard::Error| ExportError::Shape(format!("postcard: {e}"));
+    ser(&mut out, postcard::to_allocvec(&spec.header).map_err(enc)?);
+    ser(
+        &mut out,
+        postcard::to_allocvec(&(spec.actors.len() as u32)).map_err(enc)?,
+    );
+    for (ai, actor) in spec.actors.iter().enumerate() {
+        let rec = ActorRecord {
+            turbine: actor.turbine,
+            n_layers: actor.layers.len() as u32,
+        };
+        ser(&mut out, postcard::to_allocvec(&rec).map_err(enc)?);
+        for (li, l) in actor.layers.iter().enumerate() {
+            if l.weights.len() != l.inputs * l.outputs || l.bias.len() != l.outputs {
+                return Err(ExportError::Shape(format!(
+                    "actor {ai} layer {li}: {} weights and {} biases for {}x{}",
+                    l.weights.len(),
+                    l.bias.len(),
+                    l.outputs,
+                    l.inputs
+                )));
+            }
+            if l.inputs > u16::MAX as usize || l.outputs > u16::MAX as usize {
+                return Err(ExportError::Shape(format!(
+                    "actor {ai} layer {li}: width over 65535"
+                )));
+            }
+            let mut params = Vec::with_capacity(4 * (l.weights.len() + l.bias.len()));
+            for v in l.weights.iter().chain(&l.bias) {
+                params.extend_from_slice(&v.to_le_bytes());
+            }
+            // Offset after inputs, outputs, activation; then pad (len byte + p bytes), then
+            // the params' varint length: choose p so the params start 4-byte aligned.
+            let head =
+                postcard::to_allocvec(&(l.inputs as u16, l.outputs as u16, l.activation as u8))
+                    .map_err(enc)?;
+            let start = out.len() + head.len() + 1 + varint_len(params.len());
+            let pad_len = (4 - start % 4) % 4;
+            let pad = [0u8; 3];
+            let rec = LayerRecord {
+                inputs: l.inputs as u16,
+                outputs: l.outputs as u16,
+                activation: l.activation as u8,
+                pad: &pad[..pad_len],
+                params: &params,
+            };
+            ser(&mut out, postcard::to_allocvec(&rec).map_err(enc)?);
+        }
+    }
+    let total = out.len() + TRAILER_LEN;
+    out[8..12].copy_from_slice(&(total as u32).to_le_bytes());
+    let crc = CRC32.checksum(&out);
+    out.extend_from_slice(&crc.to_le_bytes());
+    let aligned = AlignedBytes::new(&out);
+    Policy::from_bytes(aligned.as_bytes()).map_err(ExportError::Invalid)?;
+    Ok(out)
+}

@@ -1,0 +1,30 @@
+//! Puts memory.x on the linker path and stages the policy blob and SCADA trace that the
+//! firmware embeds. Inputs: $WAKESTEER_POLICY and $WAKESTEER_TRACE, else data/policy.bin and
+//! data/trace.bin (written by `make demo`). A missing file embeds an empty one, and the
+//! firmware then exits with code 2 (no policy) or 3 (no trace).
+use std::path::PathBuf;
+
+fn stage(var: &str, default: &str, name: &str, out: &PathBuf) {
+    println!("cargo:rerun-if-env-changed={var}");
+    let src = std::env::var(var)
+        .map(PathBuf::from)
+        .unwrap_or_else(|_| PathBuf::from(default));
+    println!("cargo:rerun-if-changed={}", src.display());
+    let bytes = std::fs::read(&src).unwrap_or_else(|_| {
+        println!(
+            "cargo:warning={} not found: embedding an empty {name}",
+            src.display()
+        );
+        Vec::new()
+    });
+    std::fs::write(out.join(name), bytes).expect("write OUT_DIR");
+}
+
+fn main() {
+    let out = PathBuf::from(std::env::var("OUT_DIR").expect("OUT_DIR"));
+    std::fs::write(out.join("memory.x"), include_bytes!("memory.x")).expect("write memory.x");
+    println!("cargo:rustc-link-search={}", out.display());
+    println!("cargo:rerun-if-changed=memory.x");
+    stage("WAKESTEER_POLICY", "data/policy.bin", "policy.bin", &out);
+    stage("WAKESTEER_TRACE", "data/trace.bin", "trace.bin", &out);
+}

@@ -1,0 +1,166 @@
+//! One turbine's yaw controller: SCADA sample in, rate- and range-limited yaw command out.
+//!
+//! Invariants of [`Controller::step`], whatever the input: the command is finite, inside
+//! `[yaw_min_deg, yaw_max_deg]`, and moves by at most `yaw_rate_deg_s x control_interval_s`
+//! from the previous command (up to one f32 rounding). Invalid samples never reach the
+//! network: the command then moves toward zero offset at the rate limit, flagged
+//! [`Status::SensorFault`], and normal control resumes with the next valid sample.
+
+use crate::actor::ActorView;
+use crate::blob::{ActionMode, BlobHeader, Policy};
+use crate::observation::ObservationWindows;
+
+/// One SCADA sample per control interval.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ScadaSample {
+    /// Farm-global wind speed (mean of the turbines' nacelle anemometers), m/s.
+    pub wind_speed_ms: f32,
+    /// Farm-global wind direction (wrap-safe mean of the nacelle vanes), deg in [0, 360].
+    pub wind_direction_deg: f32,
+    /// This turbine's measured yaw offset from the wind direction, deg.
+    pub yaw_offset_deg: f32,
+}
+
+/// What the controller did this step.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(u8)]
+pub enum Status {
+    /// Valid sample, full windows, network ran.
+    Ok = 0,
+    /// Valid sample, network ran, but the sliding windows are not full yet.
+    WarmingUp = 1,
+    /// Sample invalid (NaN, infinite, or out of physical range): returning toward 0 deg.
+    SensorFault = 2,
+    /// The network produced a non-finite action: returning toward 0 deg.
+    NetworkFault = 3,
+}
+
+/// The controller's output for one control interval.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct YawCommand {
+    /// Yaw-offset setpoint for the yaw drive, deg.
+    pub yaw_offset_deg: f32,
+    /// How it was obtained.
+    pub status: Status,
+    /// Raw actor output in [-1, 1] (0 when the network did not run).
+    pub action: f32,
+}
+
+/// Why a controller could not be made.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ControllerError {
+    /// The blob has no actor for this turbine.
+    UnknownTurbine(u8),
+}
+
+impl core::fmt::Display for ControllerError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            ControllerError::UnknownTurbine(t) => {
+                write!(f, "the policy has no actor for turbine {t}")
+            }
+        }
+    }
+}
+
+/// Controller state for one turbine. Holds no heap memory; `size_of` is the RAM it needs.
+#[derive(Clone, Debug)]
+pub struct Controller<'a> {
+    actor: ActorView<'a>,
+    header: BlobHeader,
+    windows: ObservationWindows,
+    command_deg: f32,
+}
+
+impl<'a> Controller<'a> {
+    /// Controller for `turbine`, starting at zero yaw offset (clamped into the yaw range).
+    pub fn new(policy: &Policy<'a>, turbine: u8) -> Result<Self, ControllerError> {
+        let actor = policy
+            .actor(turbine)
+            .ok_or(ControllerError::UnknownTurbine(turbine))?
+            .clone();
+        let header = *policy.header();
+        let command_deg = clamp(0.0, header.yaw_min_deg, header.yaw_max_deg);
+        Ok(Controller {
+            actor,
+            windows: ObservationWindows::new(header.window_len as usize),
+            header,
+            command_deg,
+        })
+    }
+
+    /// The last command, deg.
+    pub fn command_deg(&self) -> f32 {
+        self.command_deg
+    }
+
+    /// Back to the initial state (zero offset, empty windows).
+    pub fn reset(&mut self) {
+        self.windows.clear();
+        self.command_deg = clamp(0.0, self.header.yaw_min_deg, self.header.yaw_max_deg);
+    }
+
+    fn sample_is_valid(&self, s: &ScadaSample) -> bool {
+        let h = &self.header;
+        // Comparisons are false for NaN, so NaN fails every check below.
+        s.wind_speed_ms >= h.ws_valid_min_ms
+            && s.wind_speed_ms <= h.ws_valid_max_ms
+            && s.wind_direction_deg >= 0.0
+            && s.wind_direction_deg <= 360.0
+            && s.yaw_offset_deg >= -h.yaw_valid_abs_max_deg
+            && s.yaw_offset_deg <= h.yaw_valid_abs_max_deg
+    }
+
+    /// One control interval.
+    pub fn step(&mut self, s: &ScadaSample) -> YawCommand {
+        let h = &self.header;
+        let max_step = h.yaw_rate_deg_s * h.control_interval_s;
+        let (target, status, action) = if !self.sample_is_valid(s) {
+            (0.0, Status::SensorFault, 0.0)
+        } else {
+            let raw = self
+                .windows
+                .push(s.wind_speed_ms, s.wind_direction_deg, s.yaw_offset_deg);
+            let obs = ObservationWindows::scale(&raw, &h.obs_ranges);
+            let a = self.actor.forward(&obs);
+            if !a.is_finite() {
+                (0.0, Status::NetworkFault, 0.0)
+            } else {
+                let a = clamp(a, -1.0, 1.0);
+                let target = match h.mode() {
+                    ActionMode::Setpoint => {
+                        let half = 0.5 * (h.yaw_max_deg - h.yaw_min_deg);
+                        let mid = 0.5 * (h.yaw_max_deg + h.yaw_min_deg);
+                        a * half + mid
+                    }
+                    ActionMode::YawChange => self.command_deg + a * max_step,
+                };
+                let status = if self.windows.is_full() {
+                    Status::Ok
+                } else {
+                    Status::WarmingUp
+                };
+                (target, status, a)
+            }
+        };
+        let delta = clamp(target - self.command_deg, -max_step, max_step);
+        self.command_deg = clamp(self.command_deg + delta, h.yaw_min_deg, h.yaw_max_deg);
+        YawCommand {
+            yaw_offset_deg: self.command_deg,
+            status,
+            action,
+        }
+    }
+}
+
+/// NaN-free clamp (`lo <= hi` finite): a NaN `x` maps to `lo`.
+#[inline]
+fn clamp(x: f32, lo: f32, hi: f32) -> f32 {
+    if x > hi {
+        hi
+    } else if x >= lo {
+        x
+    } else {
+        lo
+    }
+}

@@ -1,0 +1,1 @@
+//! Farm simulator (filled by the sim issue).

@@ -14,7 +14,7 @@ pub use summary::summary;
 pub use wakesteer_runtime as runtime;
 pub use wakesteer_runtime::blob::{ActionMode, BlobHeader, Provenance};
 pub use wakesteer_runtime::{Activation, ObsRange, Policy};
-pub use write::{build_blob, ExportError};
+pub use write::{build_blob, encode_unchecked, ExportError};
 
 /// One dense layer as plain arrays: `weights` row-major `[outputs][inputs]`.
 #[derive(Clone, Debug, PartialEq)]

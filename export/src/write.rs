@@ -5,7 +5,7 @@ use std::fmt;
 use wakesteer_runtime::blob::{
     ActorRecord, LayerRecord, CRC32, FORMAT_VERSION, MAGIC, PREAMBLE_LEN, TRAILER_LEN,
 };
-use wakesteer_runtime::{BlobError, Policy};
+use wakesteer_runtime::{BlobError, LayerView, Policy};
 
 /// Why a blob could not be built.
 #[derive(Debug, Clone, PartialEq)]
@@ -39,12 +39,22 @@ fn varint_len(mut n: usize) -> usize {
 
 /// Build the blob and validate it with `Policy::from_bytes`.
 pub fn build_blob(spec: &PolicySpec) -> Result<Vec<u8>, ExportError> {
+    let out = encode_unchecked(spec)?;
+    let aligned = AlignedBytes::new(&out);
+    Policy::from_bytes(aligned.as_bytes()).map_err(ExportError::Invalid)?;
+    Ok(out)
+}
+
+/// Encode without asking the runtime whether it accepts the result (for tests that need
+/// well-formed but invalid blobs: NaN weights, too-wide layers, unknown turbines).
+pub fn encode_unchecked(spec: &PolicySpec) -> Result<Vec<u8>, ExportError> {
     let mut out = Vec::with_capacity(1024);
     out.extend_from_slice(&MAGIC);
     out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
     out.extend_from_slice(&0u16.to_le_bytes());
     out.extend_from_slice(&0u32.to_le_bytes()); // total length, patched below
     debug_assert_eq!(out.len(), PREAMBLE_LEN);
+    // Each piece is a postcard value; their concatenation is the postcard encoding of the body.
     let ser = |out: &mut Vec<u8>, bytes: Vec<u8>| out.extend_from_slice(&bytes);
     let enc = |e: postcard::Error| ExportError::Shape(format!("postcard: {e}"));
     ser(&mut out, postcard::to_allocvec(&spec.header).map_err(enc)?);
@@ -74,7 +84,14 @@ pub fn build_blob(spec: &PolicySpec) -> Result<Vec<u8>, ExportError> {
                 )));
             }
             let mut params = Vec::with_capacity(4 * (l.weights.len() + l.bias.len()));
-            for v in l.weights.iter().chain(&l.bias) {
+            // Weights in the runtime's order (4-row blocks interleaved by input), then biases.
+            let mut stored = vec![0.0f32; l.weights.len()];
+            for o in 0..l.outputs {
+                for i in 0..l.inputs {
+                    stored[LayerView::weight_index(l.inputs, l.outputs, o, i)] = l.weights[o * l.inputs + i];
+                }
+            }
+            for v in stored.iter().chain(&l.bias) {
                 params.extend_from_slice(&v.to_le_bytes());
             }
             // Offset after inputs, outputs, activation; then pad (len byte + p bytes), then
@@ -99,7 +116,5 @@ pub fn build_blob(spec: &PolicySpec) -> Result<Vec<u8>, ExportError> {
     out[8..12].copy_from_slice(&(total as u32).to_le_bytes());
     let crc = CRC32.checksum(&out);
     out.extend_from_slice(&crc.to_le_bytes());
-    let aligned = AlignedBytes::new(&out);
-    Policy::from_bytes(aligned.as_bytes()).map_err(ExportError::Invalid)?;
     Ok(out)
 }

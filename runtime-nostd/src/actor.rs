@@ -2,8 +2,9 @@
 //!
 //! Every output is `sum_i w[o][i] * x[i]` accumulated in index order starting from 0.0, then
 //! `+ bias[o]`, then the activation. Outputs are computed four at a time so that the four
-//! accumulators stay in FPU registers and each input is loaded once; this changes neither the
-//! order of additions within an output nor, therefore, any bit of the result.
+//! accumulators stay in FPU registers and each input is loaded once; the blob stores each
+//! block of four rows interleaved so that one pointer walks it. Neither changes the order of
+//! additions within an output, nor, therefore, any bit of the result.
 
 use crate::MAX_WIDTH;
 use serde::{Deserialize, Serialize};
@@ -47,13 +48,33 @@ pub struct LayerView<'a> {
     pub outputs: usize,
     /// Activation after the affine map.
     pub activation: Activation,
-    /// Row-major weights, `outputs * inputs` values.
+    /// `outputs * inputs` weights in the blob's order: rows in blocks of four, each block
+    /// interleaved by input (`w[4b][i], w[4b+1][i], w[4b+2][i], w[4b+3][i]` for i = 0..),
+    /// then the `outputs % 4` remaining rows row-major. Use [`LayerView::weight`] to index.
     pub weights: &'a [f32],
     /// Biases, `outputs` values.
     pub bias: &'a [f32],
 }
 
 impl LayerView<'_> {
+    /// Position of `w[o][i]` in [`LayerView::weights`] (see there for the order).
+    pub fn weight_index(inputs: usize, outputs: usize, o: usize, i: usize) -> usize {
+        let full = (outputs / 4) * 4;
+        if o < full {
+            (o / 4) * 4 * inputs + i * 4 + o % 4
+        } else {
+            o * inputs + i
+        }
+    }
+
+    /// The weight from input `i` to output `o` (None if out of range).
+    pub fn weight(&self, o: usize, i: usize) -> Option<f32> {
+        if o >= self.outputs || i >= self.inputs {
+            return None;
+        }
+        self.weights.get(Self::weight_index(self.inputs, self.outputs, o, i)).copied()
+    }
+
     /// y = act(W x + b). `x.len() >= inputs`, `y.len() >= outputs` (checked by the parser's
     /// shape validation; extra entries are ignored, missing ones produce fewer outputs).
     pub fn forward(&self, x: &[f32], y: &mut [f32]) {
@@ -64,22 +85,20 @@ impl LayerView<'_> {
         }
         let x = x.get(..n).unwrap_or(x);
         let act = self.activation;
-        let mut rows4 = self.weights.chunks_exact(4 * n);
-        let mut out = y.chunks_exact_mut(4);
-        let mut bias4 = self.bias.chunks_exact(4);
-        for ((block, ys), bs) in (&mut rows4).zip(&mut out).zip(&mut bias4) {
-            let mut rows = block.chunks_exact(n);
-            let (Some(r0), Some(r1), Some(r2), Some(r3)) =
-                (rows.next(), rows.next(), rows.next(), rows.next())
-            else {
-                break;
-            };
+        // Blocks of 4 rows are stored interleaved: w[o0][i], w[o1][i], w[o2][i], w[o3][i], ...
+        // so one pointer walks the block and each input is loaded once.
+        let blocks = self.weights.chunks_exact(4 * n);
+        let out = y.chunks_exact_mut(4);
+        let bias4 = self.bias.chunks_exact(4);
+        for ((block, ys), bs) in blocks.zip(out).zip(bias4) {
             let (mut a0, mut a1, mut a2, mut a3) = (0.0f32, 0.0f32, 0.0f32, 0.0f32);
-            for ((((&w0, &w1), &w2), &w3), &xi) in r0.iter().zip(r1).zip(r2).zip(r3).zip(x) {
-                a0 += w0 * xi;
-                a1 += w1 * xi;
-                a2 += w2 * xi;
-                a3 += w3 * xi;
+            for (w, &xi) in block.chunks_exact(4).zip(x) {
+                if let &[w0, w1, w2, w3] = w {
+                    a0 += w0 * xi;
+                    a1 += w1 * xi;
+                    a2 += w2 * xi;
+                    a3 += w3 * xi;
+                }
             }
             let acc = [a0, a1, a2, a3];
             for ((yo, &a), &b) in ys.iter_mut().zip(acc.iter()).zip(bs) {

@@ -76,5 +76,11 @@ fn main() -> ! {
         a += 4;
     }
     hprintln!("STACK {}", sp - deepest);
+    hprintln!(
+        "SIZES policy {} controller {} macs {}",
+        core::mem::size_of::<Policy>(),
+        core::mem::size_of::<Controller>(),
+        policy.actor(0).map_or(0, |a| a.mac_count())
+    );
     exit(code::OK)
 }

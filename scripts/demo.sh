@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# The main job on a small default: make a policy blob, run the Cortex-M4F firmware on it
+# under QEMU over a 2,400-sample SCADA trace, and show the commands it produced.
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+cd "$root"
+out=${OUT:-out}
+mkdir -p "$out"
+trainer="cargo run -q --release -p wakesteer-trainer --"
+$trainer export --synthetic --seed 1 --out "$out/policy.bin"
+$trainer scada-trace --seed 7 --samples 2400 --out "$out/trace.bin"
+(cd firmware-example && WAKESTEER_POLICY="$root/$out/policy.bin" WAKESTEER_TRACE="$root/$out/trace.bin" \
+  cargo build -q --release --bin firmware)
+echo "running firmware under qemu-system-arm (mps2-an386, Cortex-M4F)..."
+set +e
+timeout 300 qemu-system-arm -machine mps2-an386 -cpu cortex-m4 -nographic -monitor none -serial null \
+  -semihosting-config enable=on,target=native \
+  -kernel firmware-example/target/thumbv7em-none-eabihf/release/firmware > "$out/firmware-commands.txt"
+code=$?
+set -e
+echo "firmware exit code: $code (0 = ok); commands in $out/firmware-commands.txt"
+python3 - "$out/firmware-commands.txt" <<'PY'
+import struct, sys
+names = {0: "ok", 1: "warming up", 2: "sensor fault", 3: "network fault"}
+rows = [l.split() for l in open(sys.argv[1]) if l.startswith("C ")]
+f = lambda h: struct.unpack("<f", struct.pack("<I", int(h, 16)))[0]
+print("step turbine yaw_offset_deg status")
+for r in rows[:6] + rows[-6:]:
+    print(f"{r[1]:>4} {r[2]:>7} {f(r[3]):>14.4f} {names[int(r[4])]}")
+counts = {}
+for r in rows:
+    counts[names[int(r[4])]] = counts.get(names[int(r[4])], 0) + 1
+print("status counts:", counts)
+PY
+exit $code

@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# Installs what wakesteer needs and is missing; idempotent (a second run takes about a second).
+#   apt: qemu-system-arm (runs the Cortex-M4F firmware), binutils-arm-none-eabi (size, nm)
+#   rustup: the thumbv7em-none-eabihf target
+set -euo pipefail
+sudo_cmd=""
+[ "$(id -u)" -ne 0 ] && sudo_cmd="sudo"
+pkgs=""
+command -v qemu-system-arm >/dev/null 2>&1 || pkgs="$pkgs qemu-system-arm"
+command -v arm-none-eabi-size >/dev/null 2>&1 || pkgs="$pkgs binutils-arm-none-eabi"
+if [ -n "$pkgs" ]; then
+  echo "setup: apt-get install$pkgs"
+  $sudo_cmd apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo_cmd apt-get install -y -qq $pkgs >/dev/null
+fi
+if ! rustup target list --installed | grep -qx thumbv7em-none-eabihf; then
+  echo "setup: rustup target add thumbv7em-none-eabihf"
+  rustup target add thumbv7em-none-eabihf
+fi

@@ -88,7 +88,8 @@ pub fn encode_unchecked(spec: &PolicySpec) -> Result<Vec<u8>, ExportError> {
             let mut stored = vec![0.0f32; l.weights.len()];
             for o in 0..l.outputs {
                 for i in 0..l.inputs {
-                    stored[LayerView::weight_index(l.inputs, l.outputs, o, i)] = l.weights[o * l.inputs + i];
+                    stored[LayerView::weight_index(l.inputs, l.outputs, o, i)] =
+                        l.weights[o * l.inputs + i];
                 }
             }
             for v in stored.iter().chain(&l.bias) {

@@ -72,7 +72,9 @@ impl LayerView<'_> {
         if o >= self.outputs || i >= self.inputs {
             return None;
         }
-        self.weights.get(Self::weight_index(self.inputs, self.outputs, o, i)).copied()
+        self.weights
+            .get(Self::weight_index(self.inputs, self.outputs, o, i))
+            .copied()
     }
 
     /// y = act(W x + b). `x.len() >= inputs`, `y.len() >= outputs` (checked by the parser's

@@ -1,1 +1,23 @@
-//! Farm simulator (filled by the sim issue).
+//! wakesteer-sim: a Dynamic Wake Meandering wind-farm simulator, pure Rust.
+//!
+//! - [`mann`]: Mann turbulence boxes (spectral tensor, FFT synthesis, seeded).
+//! - [`turbulence_box`]: box storage, sampling, files (wakesteer and HAWC2 formats).
+//! - [`wake`]: the wake model's parts (deficit, motion/deflection, superposition, added
+//!   turbulence, rotor average), each a trait with one default.
+//! - [`farm`]: the DWM farm that steps particles and turbines through a box.
+//! - [`turbine`]: SWT-2.3-93 curves and the yaw actuator.
+//! - [`sensors`]: rotor-sector inflow sensors with 10-minute sliding statistics.
+//! - [`pool`]: cached boxes on disk.
+
+pub mod bench;
+pub mod farm;
+pub mod mann;
+pub mod plot;
+pub mod pool;
+pub mod sensors;
+pub mod turbine;
+pub mod turbulence_box;
+pub mod wake;
+
+pub use farm::{Deflection, Farm, FarmConfig, FarmModels, TurbineState};
+pub use turbulence_box::{BoxGrid, BoxMeta, TurbulenceBox};

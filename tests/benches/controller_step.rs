@@ -46,8 +46,12 @@ fn bench(c: &mut Criterion) {
         })
     });
     let obs = [0.1f32, 0.2, -0.3, 0.4, 0.0, -0.5];
-    c.bench_function("baseline_rowwise_actor", |b| b.iter(|| black_box(naive_forward(&spec.actors[0].layers, black_box(&obs)))));
-    c.bench_function("policy_from_bytes_paper_blob", |b| b.iter(|| black_box(Policy::from_bytes(black_box(blob.as_bytes())).is_ok())));
+    c.bench_function("baseline_rowwise_actor", |b| {
+        b.iter(|| black_box(naive_forward(&spec.actors[0].layers, black_box(&obs))))
+    });
+    c.bench_function("policy_from_bytes_paper_blob", |b| {
+        b.iter(|| black_box(Policy::from_bytes(black_box(blob.as_bytes())).is_ok()))
+    });
 }
 
 criterion_group!(benches, bench);

@@ -42,15 +42,20 @@ impl CommandBits {
 /// The trace sample turbine `t` sees at step `k`.
 pub fn trace_sample(trace: &ScadaTrace, k: usize, t: usize) -> ScadaSample {
     let (ws, wd, yaw) = trace.sample(k, t);
-    ScadaSample { wind_speed_ms: ws, wind_direction_deg: wd, yaw_offset_deg: yaw }
+    ScadaSample {
+        wind_speed_ms: ws,
+        wind_direction_deg: wd,
+        yaw_offset_deg: yaw,
+    }
 }
 
 /// Replay `trace` through the host runtime, in the firmware's order.
 pub fn host_commands(blob: &[u8], trace: &ScadaTrace) -> Vec<CommandBits> {
     let bytes = AlignedBytes::new(blob);
     let policy = Policy::from_bytes(bytes.as_bytes()).expect("valid policy");
-    let mut ctrls: Vec<Controller> =
-        (0..trace.n_turbines).map(|t| Controller::new(&policy, t as u8).expect("actor")).collect();
+    let mut ctrls: Vec<Controller> = (0..trace.n_turbines)
+        .map(|t| Controller::new(&policy, t as u8).expect("actor"))
+        .collect();
     let mut out = Vec::new();
     for k in 0..trace.len() {
         for (t, c) in ctrls.iter_mut().enumerate() {
@@ -95,7 +100,12 @@ pub fn firmware_dir() -> PathBuf {
 
 /// `cargo build --release --bin <bin>` in the firmware crate (its own target and config),
 /// embedding `policy` and `trace`. Returns the ELF path, or cargo's stderr on failure.
-pub fn build_firmware(bin: &str, features: &[&str], policy: &Path, trace: &Path) -> Result<PathBuf, String> {
+pub fn build_firmware(
+    bin: &str,
+    features: &[&str],
+    policy: &Path,
+    trace: &Path,
+) -> Result<PathBuf, String> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let mut cmd = Command::new(cargo);
     cmd.current_dir(firmware_dir())
@@ -113,20 +123,39 @@ pub fn build_firmware(bin: &str, features: &[&str], policy: &Path, trace: &Path)
     if !out.status.success() {
         return Err(String::from_utf8_lossy(&out.stderr).into_owned());
     }
-    Ok(firmware_dir().join("target/thumbv7em-none-eabihf/release").join(bin))
+    Ok(firmware_dir()
+        .join("target/thumbv7em-none-eabihf/release")
+        .join(bin))
 }
 
 /// Run an ELF on QEMU mps2-an386 (Cortex-M4F) with semihosting; returns (exit code, stdout).
 pub fn run_qemu(elf: &Path, timeout: Duration) -> Result<(i32, String), String> {
     let out = Command::new("timeout")
         .arg(format!("{}", timeout.as_secs().max(1)))
-        .args(["qemu-system-arm", "-machine", "mps2-an386", "-cpu", "cortex-m4", "-nographic"])
-        .args(["-monitor", "none", "-serial", "null", "-semihosting-config", "enable=on,target=native"])
+        .args([
+            "qemu-system-arm",
+            "-machine",
+            "mps2-an386",
+            "-cpu",
+            "cortex-m4",
+            "-nographic",
+        ])
+        .args([
+            "-monitor",
+            "none",
+            "-serial",
+            "null",
+            "-semihosting-config",
+            "enable=on,target=native",
+        ])
         .arg("-kernel")
         .arg(elf)
         .output()
         .map_err(|e| format!("cannot start qemu-system-arm: {e}"))?;
-    Ok((out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stdout).into_owned()))
+    Ok((
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+    ))
 }
 
 /// A small policy (6-8-4-1, two turbines) for exhaustive tests.

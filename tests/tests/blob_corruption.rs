@@ -31,7 +31,11 @@ fn every_bit_flip_of_a_small_blob_is_rejected() {
         assert!(parse(&copy).is_err(), "flip of bit {bit} accepted");
         copy[bit / 8] ^= 1 << (bit % 8);
     }
-    eprintln!("{} single-bit flips of a {}-byte blob rejected", blob.len() * 8, blob.len());
+    eprintln!(
+        "{} single-bit flips of a {}-byte blob rejected",
+        blob.len() * 8,
+        blob.len()
+    );
 }
 
 #[test]
@@ -63,11 +67,31 @@ fn malformed_contents_get_typed_errors() {
 
     // w[0][3] of a 6-input layer sits at index 12 (4-row blocks interleaved by input).
     let b = spec_with(|s| s.actors[1].layers[0].weights[3] = f32::NAN);
-    assert_eq!(parse(&b), Err(BlobError::NonFiniteWeight { actor: 1, layer: 0, index: 12 }));
+    assert_eq!(
+        parse(&b),
+        Err(BlobError::NonFiniteWeight {
+            actor: 1,
+            layer: 0,
+            index: 12
+        })
+    );
     let b = spec_with(|s| s.actors[0].layers[1].bias[0] = f32::INFINITY);
-    assert_eq!(parse(&b), Err(BlobError::NonFiniteWeight { actor: 0, layer: 1, index: 32 }));
+    assert_eq!(
+        parse(&b),
+        Err(BlobError::NonFiniteWeight {
+            actor: 0,
+            layer: 1,
+            index: 32
+        })
+    );
     let b = spec_with(|s| s.actors[1].turbine = 7);
-    assert_eq!(parse(&b), Err(BlobError::UnknownTurbine { turbine: 7, n_turbines: 2 }));
+    assert_eq!(
+        parse(&b),
+        Err(BlobError::UnknownTurbine {
+            turbine: 7,
+            n_turbines: 2
+        })
+    );
     let b = spec_with(|s| s.actors[1].turbine = 0);
     assert_eq!(parse(&b), Err(BlobError::DuplicateTurbine(0)));
     let b = spec_with(|s| s.header.yaw_min_deg = 40.0);
@@ -75,24 +99,47 @@ fn malformed_contents_get_typed_errors() {
     let b = spec_with(|s| s.header.action_mode = 9);
     assert_eq!(parse(&b), Err(BlobError::UnknownActionMode(9)));
     let b = spec_with(|s| s.header.window_len = 1000);
-    assert!(matches!(parse(&b), Err(BlobError::CapacityExceeded { what: "window_len", .. })));
+    assert!(matches!(
+        parse(&b),
+        Err(BlobError::CapacityExceeded {
+            what: "window_len",
+            ..
+        })
+    ));
     // Layers that do not chain: drop the middle layer.
     let b = spec_with(|s| {
         s.actors[0].layers.remove(1);
     });
-    assert!(matches!(parse(&b), Err(BlobError::InconsistentShape { actor: 0, layer: 1, .. })));
+    assert!(matches!(
+        parse(&b),
+        Err(BlobError::InconsistentShape {
+            actor: 0,
+            layer: 1,
+            ..
+        })
+    ));
     // Too wide for the compiled capacity.
     let wide = synthetic::synthetic_policy(1, 1, &[300]);
     assert!(matches!(
         parse(&encode_unchecked(&wide).unwrap()),
-        Err(BlobError::CapacityExceeded { what: "layer width", value: 300, .. })
+        Err(BlobError::CapacityExceeded {
+            what: "layer width",
+            value: 300,
+            ..
+        })
     ));
     // Too many layers.
     let deep = synthetic::synthetic_policy(1, 1, &[4, 4, 4, 4]);
-    assert!(matches!(parse(&encode_unchecked(&deep).unwrap()), Err(BlobError::CapacityExceeded { what: "layers", .. })));
+    assert!(matches!(
+        parse(&encode_unchecked(&deep).unwrap()),
+        Err(BlobError::CapacityExceeded { what: "layers", .. })
+    ));
     // Unaligned in memory: the same bytes one byte into a buffer.
     let a = AlignedBytes::new(&[&[0u8][..], &blob].concat());
-    assert!(matches!(Policy::from_bytes(&a.as_bytes()[1..]), Err(BlobError::Misaligned { .. })));
+    assert!(matches!(
+        Policy::from_bytes(&a.as_bytes()[1..]),
+        Err(BlobError::Misaligned { .. })
+    ));
 }
 
 #[test]
@@ -107,7 +154,10 @@ fn stored_weights_equal_the_given_ones_bit_for_bit() {
         for (l, g) in view.layers.iter().zip(&given.layers) {
             for o in 0..g.outputs {
                 for i in 0..g.inputs {
-                    assert_eq!(l.weight(o, i).unwrap().to_bits(), g.weights[o * g.inputs + i].to_bits());
+                    assert_eq!(
+                        l.weight(o, i).unwrap().to_bits(),
+                        g.weights[o * g.inputs + i].to_bits()
+                    );
                 }
             }
             assert_eq!(l.weights.len(), g.weights.len());

@@ -18,8 +18,11 @@ fn value() -> impl Strategy<Value = f32> {
 }
 
 fn sample() -> impl Strategy<Value = ScadaSample> {
-    (value(), value(), value())
-        .prop_map(|(a, b, c)| ScadaSample { wind_speed_ms: a / 10.0, wind_direction_deg: b, yaw_offset_deg: c / 4.0 })
+    (value(), value(), value()).prop_map(|(a, b, c)| ScadaSample {
+        wind_speed_ms: a / 10.0,
+        wind_direction_deg: b,
+        yaw_offset_deg: c / 4.0,
+    })
 }
 
 fn check_invariants(spec: &PolicySpec, samples: &[ScadaSample]) -> Result<(), TestCaseError> {
@@ -34,12 +37,24 @@ fn check_invariants(spec: &PolicySpec, samples: &[ScadaSample]) -> Result<(), Te
         let cmd = c.step(s);
         let y = cmd.yaw_offset_deg;
         prop_assert!(y.is_finite());
-        prop_assert!(y >= h.yaw_min_deg && y <= h.yaw_max_deg, "yaw {} outside range", y);
+        prop_assert!(
+            y >= h.yaw_min_deg && y <= h.yaw_max_deg,
+            "yaw {} outside range",
+            y
+        );
         // One f32 rounding of `prev + delta` may exceed max_step by half an ulp of the sum.
-        prop_assert!((y - prev).abs() <= max_step * (1.0 + 1e-6) + 1e-5, "step {} -> {}", prev, y);
+        prop_assert!(
+            (y - prev).abs() <= max_step * (1.0 + 1e-6) + 1e-5,
+            "step {} -> {}",
+            prev,
+            y
+        );
         prop_assert!(cmd.action.is_finite() && cmd.action.abs() <= 1.0);
-        let valid = s.wind_speed_ms.is_finite() && s.wind_direction_deg.is_finite() && s.yaw_offset_deg.is_finite()
-            && (0.0..=60.0).contains(&s.wind_speed_ms) && (0.0..=360.0).contains(&s.wind_direction_deg)
+        let valid = s.wind_speed_ms.is_finite()
+            && s.wind_direction_deg.is_finite()
+            && s.yaw_offset_deg.is_finite()
+            && (0.0..=60.0).contains(&s.wind_speed_ms)
+            && (0.0..=360.0).contains(&s.wind_direction_deg)
             && s.yaw_offset_deg.abs() <= 90.0;
         prop_assert_eq!(cmd.status == Status::SensorFault, !valid);
         prev = y;
@@ -67,7 +82,9 @@ proptest! {
 #[test]
 fn paper_sized_policy_keeps_the_invariants_on_the_fault_trace() {
     let tr = wakesteer_export::trace::synthetic_trace(7, 600, 3);
-    let samples: Vec<ScadaSample> = (0..tr.len()).map(|k| wakesteer_tests::trace_sample(&tr, k, 1)).collect();
+    let samples: Vec<ScadaSample> = (0..tr.len())
+        .map(|k| wakesteer_tests::trace_sample(&tr, k, 1))
+        .collect();
     let mut spec = synthetic::paper_synthetic_policy(4);
     spec.actors.rotate_left(1); // actor for turbine 1 first: exercises lookup by turbine
     spec.actors[0].turbine = 0;
@@ -110,7 +127,11 @@ fn invalid_samples_never_reach_the_network_and_control_recovers() {
         }
         let c1 = clean.step(s);
         let c2 = faulty.step(s);
-        assert_ne!(c2.status, Status::SensorFault, "did not recover at step {k}");
+        assert_ne!(
+            c2.status,
+            Status::SensorFault,
+            "did not recover at step {k}"
+        );
         assert_eq!(c1.action.to_bits(), c2.action.to_bits(), "step {k}");
         assert_eq!(c1.status, c2.status);
     }
@@ -121,7 +142,11 @@ fn invalid_samples_never_reach_the_network_and_control_recovers() {
         c.step(s);
     }
     let start = c.command_deg();
-    let nan = ScadaSample { wind_speed_ms: f32::NAN, wind_direction_deg: 270.0, yaw_offset_deg: 0.0 };
+    let nan = ScadaSample {
+        wind_speed_ms: f32::NAN,
+        wind_direction_deg: 270.0,
+        yaw_offset_deg: 0.0,
+    };
     let next = c.step(&nan).yaw_offset_deg;
     assert!(next.abs() < start.abs() || start == 0.0);
     assert!((start - next).abs() <= 2.5 + 1e-6);
@@ -137,7 +162,11 @@ fn wind_direction_mean_is_wrap_safe() {
     let mut w = ObservationWindows::new(4);
     w.push(10.0, 359.0, 0.0);
     let o = w.push(10.0, 1.0, 0.0);
-    assert!(o[3] < 0.01 || o[3] > 359.99, "mean of 359 and 1 is {}", o[3]);
+    assert!(
+        o[3] < 0.01 || o[3] > 359.99,
+        "mean of 359 and 1 is {}",
+        o[3]
+    );
     let o = w.push(10.0, 3.0, 0.0);
     assert!((o[3] - 1.0).abs() < 1e-4, "mean of 359, 1, 3 is {}", o[3]);
     let mut w = ObservationWindows::new(3);

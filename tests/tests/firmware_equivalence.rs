@@ -30,19 +30,43 @@ fn firmware_under_qemu_matches_host_bit_for_bit() {
         build_firmware("firmware", &[], &p, &t).expect("firmware builds")
     };
     let (code, out) = run_qemu(&elf, Duration::from_secs(120)).expect("qemu runs");
-    assert_eq!(code, 0, "firmware exit code; output tail: {}", &out[out.len().saturating_sub(500)..]);
-    assert!(out.contains("BEGIN 2400 3") && out.contains("END"), "incomplete output");
+    assert_eq!(
+        code,
+        0,
+        "firmware exit code; output tail: {}",
+        &out[out.len().saturating_sub(500)..]
+    );
+    assert!(
+        out.contains("BEGIN 2400 3") && out.contains("END"),
+        "incomplete output"
+    );
     let target = parse_firmware_output(&out).unwrap();
     let host = host_commands(&blob, &tr);
     assert_eq!(target.len(), 2400 * 3);
     assert_eq!(host.len(), target.len());
-    let mismatches: Vec<_> = host.iter().zip(&target).filter(|(h, f)| !h.matches(f)).collect();
-    assert!(mismatches.is_empty(), "{} of {} commands differ; first: {:?}", mismatches.len(), host.len(), mismatches[0]);
+    let mismatches: Vec<_> = host
+        .iter()
+        .zip(&target)
+        .filter(|(h, f)| !h.matches(f))
+        .collect();
+    assert!(
+        mismatches.is_empty(),
+        "{} of {} commands differ; first: {:?}",
+        mismatches.len(),
+        host.len(),
+        mismatches[0]
+    );
     // The trace exercised every status but NetworkFault.
     for s in 0..3 {
-        assert!(host.iter().any(|c| c.status == s), "no command with status {s}");
+        assert!(
+            host.iter().any(|c| c.status == s),
+            "no command with status {s}"
+        );
     }
-    eprintln!("{} commands bit-identical on x86_64 and QEMU Cortex-M4F", host.len());
+    eprintln!(
+        "{} commands bit-identical on x86_64 and QEMU Cortex-M4F",
+        host.len()
+    );
 }
 
 #[test]
@@ -50,8 +74,12 @@ fn nopanic_link_check_passes_and_catches_a_panic_path() {
     let (p, t, _, _) = inputs("nopanic");
     let _g = FIRMWARE.lock().unwrap_or_else(|e| e.into_inner());
     build_firmware("nopanic-check", &[], &p, &t).expect("no panic path in from_bytes/new/step");
-    let err = build_firmware("nopanic-check", &["canary"], &p, &t).expect_err("a deliberate panic path must fail to link");
-    assert!(err.contains("wakesteer_runtime_panic_path_is_reachable"), "unexpected failure: {err}");
+    let err = build_firmware("nopanic-check", &["canary"], &p, &t)
+        .expect_err("a deliberate panic path must fail to link");
+    assert!(
+        err.contains("wakesteer_runtime_panic_path_is_reachable"),
+        "unexpected failure: {err}"
+    );
 }
 
 #[test]

@@ -1,0 +1,81 @@
+//! `sim bench`: simulated seconds per CPU-second for the paper case (one farm, and agents'
+//! farm + baseline farm in lock-step), and the Mann box generation time, measured with the
+//! thread's CPU clock in one run and compared with the reference Python solver's
+//! 0.12 CPU-s per simulated second (DYNAMIKS, measured here; see docs/validation.md).
+
+use crate::pool::BoxSpec;
+use crate::{Farm, FarmConfig, FarmModels};
+use std::sync::Arc;
+
+/// CPU time of the calling thread, s.
+pub fn thread_cpu_s() -> f64 {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: clock_gettime writes into the timespec we pass.
+    unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
+}
+
+/// Reference solver cost, CPU-s per simulated second (DYNAMIKS, paper case, dt = 1 s).
+pub const REFERENCE_CPU_S_PER_SIM_S: f64 = 0.12;
+
+/// Run the benchmark and print a report.
+pub fn run(duration_s: f64, box_gen: bool) {
+    let spec = BoxSpec::paper(10.0, 0.05);
+    let t0 = thread_cpu_s();
+    let w0 = std::time::Instant::now();
+    let turb = if box_gen {
+        spec.generate(1)
+    } else {
+        BoxSpec {
+            grid: crate::BoxGrid {
+                nx: 1024,
+                ..spec.grid
+            },
+            ..spec
+        }
+        .generate(1)
+    };
+    let gen_cpu = thread_cpu_s() - t0;
+    let gen_wall = w0.elapsed().as_secs_f64();
+    let turb = turb.shared();
+    let cfg = FarmConfig::paper(6.0);
+    let models = Arc::new(FarmModels::new(&cfg, 1));
+    let steps = (duration_s / cfg.dt_s) as usize;
+
+    let mut farm = Farm::new(cfg.clone(), turb.clone(), models.clone());
+    farm.set_yaw_setpoints(&[20.0, 0.0, 0.0]);
+    let t0 = thread_cpu_s();
+    for _ in 0..steps {
+        farm.step();
+    }
+    let one = (thread_cpu_s() - t0) / duration_s;
+
+    let mut agents = Farm::new(cfg.clone(), turb.clone(), models.clone());
+    let mut baseline = Farm::new(cfg, turb, models);
+    agents.set_yaw_setpoints(&[20.0, 10.0, 0.0]);
+    let t0 = thread_cpu_s();
+    for _ in 0..steps {
+        agents.step();
+        baseline.step();
+    }
+    let two = (thread_cpu_s() - t0) / duration_s;
+
+    println!("sim bench (paper case: 3 x SWT-2.3-93, 6D, 10 m/s, TI 5 %, dt 1 s, {duration_s} s simulated)");
+    if box_gen {
+        println!("  Mann box 4096x64x64 generation: {gen_cpu:.2} CPU-s on the main thread, {gen_wall:.2} s wall (FFTs on 3 threads)");
+    }
+    println!("  one farm:                  {:>8.1} us CPU per simulated second  ({:.0}x faster than the reference {} CPU-s/s)", one * 1e6, REFERENCE_CPU_S_PER_SIM_S / one, REFERENCE_CPU_S_PER_SIM_S);
+    println!(
+        "  agents' + baseline farm:   {:>8.1} us CPU per simulated second  ({:.0}x)",
+        two * 1e6,
+        REFERENCE_CPU_S_PER_SIM_S / two
+    );
+    println!(
+        "  simulated seconds per CPU-second: one farm {:.0}, two farms {:.0}",
+        1.0 / one,
+        1.0 / two
+    );
+}

@@ -1,0 +1,360 @@
+//! `sim`: run a farm with given yaw offsets, build a pool of turbulence boxes, or benchmark.
+
+use clap::{Parser, Subcommand};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::io::Write;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::Arc;
+use wakesteer_sim::mann::MannParams;
+use wakesteer_sim::pool::{self, BoxSpec};
+use wakesteer_sim::{BoxGrid, BoxMeta, Deflection, Farm, FarmConfig, FarmModels, TurbulenceBox};
+
+#[derive(Parser)]
+#[command(
+    name = "sim",
+    version,
+    about = "wakesteer's Dynamic Wake Meandering farm simulator"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum DeflectionArg {
+    Hill,
+    Jimenez,
+}
+
+#[derive(clap::Args, Clone)]
+struct InflowArgs {
+    /// Wakesteer box file (.wsbox).
+    #[arg(long = "box")]
+    box_file: Option<PathBuf>,
+    /// Folder with HAWC2 binary files (u.bin, v.bin, w.bin or *u.bin ...).
+    #[arg(long)]
+    hawc2_box: Option<PathBuf>,
+    /// Grid of the HAWC2 box, nx,ny,nz.
+    #[arg(long, value_delimiter = ',', default_values_t = [4096usize, 64, 64])]
+    grid: Vec<usize>,
+    /// Spacing of the HAWC2 box, dx,dy,dz in m.
+    #[arg(long, value_delimiter = ',', default_values_t = [12276.0 / 4096.0, 4.0, 4.0])]
+    spacing: Vec<f64>,
+    /// Mean wind speed, m/s.
+    #[arg(long, default_value_t = 10.0)]
+    ws: f64,
+    /// Turbulence intensity.
+    #[arg(long, default_value_t = 0.05)]
+    ti: f64,
+    /// Seed of the generated box (when no box is given).
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Box cache folder.
+    #[arg(long)]
+    cache: Option<PathBuf>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run the farm and write one CSV row per step.
+    Run {
+        /// Yaw offsets per turbine, deg (also sets the number of turbines).
+        #[arg(long, value_delimiter = ',', allow_hyphen_values = true, default_values_t = [0.0, 0.0, 0.0])]
+        yaw: Vec<f64>,
+        /// Simulated time, s.
+        #[arg(long, default_value_t = 900.0)]
+        duration: f64,
+        /// Spacing between turbines, rotor diameters.
+        #[arg(long, default_value_t = 6.0)]
+        spacing_d: f64,
+        /// Simulator step, s.
+        #[arg(long, default_value_t = 1.0)]
+        dt: f64,
+        /// Wake deflection model.
+        #[arg(long, value_enum, default_value_t = DeflectionArg::Hill)]
+        deflection: DeflectionArg,
+        /// Start with the yaw offsets already at --yaw (default: start at 0 and yaw at the rate limit).
+        #[arg(long)]
+        start_yawed: bool,
+        #[command(flatten)]
+        inflow: InflowArgs,
+        /// Output CSV.
+        #[arg(long, default_value = "run.csv")]
+        out: PathBuf,
+        /// Optional PNG plot of power and yaw.
+        #[arg(long)]
+        plot: Option<PathBuf>,
+    },
+    /// Generate (or reuse) a pool of Mann boxes.
+    Boxes {
+        /// Number of boxes.
+        #[arg(long, default_value_t = 60)]
+        count: usize,
+        /// First seed.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Output folder.
+        #[arg(long, default_value = "boxes")]
+        out: PathBuf,
+        /// Grid nx,ny,nz.
+        #[arg(long, value_delimiter = ',', default_values_t = [4096usize, 64, 64])]
+        grid: Vec<usize>,
+        /// Spacing dx,dy,dz, m.
+        #[arg(long, value_delimiter = ',', default_values_t = [12276.0 / 4096.0, 4.0, 4.0])]
+        spacing: Vec<f64>,
+        /// Wind speed, m/s.
+        #[arg(long, default_value_t = 10.0)]
+        ws: f64,
+        /// Turbulence intensity.
+        #[arg(long, default_value_t = 0.05)]
+        ti: f64,
+    },
+    /// Write a box (given or generated from --ws/--ti/--seed) as HAWC2 binary files u.bin, v.bin, w.bin.
+    Hawc2Export {
+        #[command(flatten)]
+        inflow: InflowArgs,
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Benchmark: simulated seconds per CPU-second (one farm; agents' + baseline farm) and box generation.
+    Bench {
+        /// Simulated seconds per measurement.
+        #[arg(long, default_value_t = 3000.0)]
+        duration: f64,
+        /// Skip timing the 4096x64x64 box generation (use a 1024x64x64 box).
+        #[arg(long)]
+        no_box_gen: bool,
+    },
+}
+
+fn grid_from(g: &[usize], s: &[f64]) -> Result<BoxGrid, String> {
+    match (g, s) {
+        ([nx, ny, nz], [dx, dy, dz]) => Ok(BoxGrid {
+            nx: *nx,
+            ny: *ny,
+            nz: *nz,
+            dx: *dx,
+            dy: *dy,
+            dz: *dz,
+        }),
+        _ => Err("--grid needs nx,ny,nz and --spacing dx,dy,dz".into()),
+    }
+}
+
+fn load_inflow(a: &InflowArgs) -> Result<TurbulenceBox, String> {
+    if let Some(p) = &a.box_file {
+        return TurbulenceBox::open(p, true).map_err(|e| e.to_string());
+    }
+    if let Some(dir) = &a.hawc2_box {
+        let grid = grid_from(&a.grid, &a.spacing)?;
+        let find = |c: &str| -> Result<PathBuf, String> {
+            let entries = std::fs::read_dir(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+            let mut hits: Vec<PathBuf> = entries
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|p| {
+                    p.file_name().and_then(|n| n.to_str()).is_some_and(|n| {
+                        n.ends_with(&format!("{c}.bin")) || n.ends_with(&format!("{c}.turb"))
+                    })
+                })
+                .collect();
+            hits.sort();
+            hits.into_iter()
+                .next()
+                .ok_or_else(|| format!("{}: no *{c}.bin file", dir.display()))
+        };
+        let (u, v, w) = (find("u")?, find("v")?, find("w")?);
+        let meta = BoxMeta {
+            length_scale_m: 0.0,
+            gamma: 0.0,
+            ti: a.ti,
+            hub_ws_ms: a.ws,
+            seed: 0,
+            source: 1,
+        };
+        return TurbulenceBox::import_hawc2([&u, &v, &w], grid, meta).map_err(|e| e.to_string());
+    }
+    let spec = BoxSpec::paper(a.ws, a.ti);
+    let dir = a.cache.clone().unwrap_or_else(pool::default_cache_dir);
+    let (b, made) = pool::get_or_generate(&dir, &spec, a.seed).map_err(|e| e.to_string())?;
+    if made {
+        eprintln!(
+            "generated and cached {}",
+            dir.join(spec.file_name(a.seed)).display()
+        );
+    }
+    Ok(b)
+}
+
+fn bar(len: u64, what: &str) -> ProgressBar {
+    let pb = ProgressBar::new(len);
+    pb.set_style(
+        ProgressStyle::with_template(&format!(
+            "{what} {{bar:40}} {{pos}}/{{len}} [{{elapsed}} < {{eta}}]"
+        ))
+        .unwrap(),
+    );
+    pb
+}
+
+fn run(cli: Cli) -> Result<(), String> {
+    match cli.command {
+        Command::Run {
+            yaw,
+            duration,
+            spacing_d,
+            dt,
+            deflection,
+            start_yawed,
+            inflow,
+            out,
+            plot,
+        } => {
+            let mut cfg = FarmConfig::paper(spacing_d);
+            cfg.turbines_xy_m = (0..yaw.len())
+                .map(|i| (i as f64 * spacing_d * 93.0, 0.0))
+                .collect();
+            cfg.ws_ms = inflow.ws;
+            cfg.ti = inflow.ti;
+            cfg.dt_s = dt;
+            cfg.deflection = match deflection {
+                DeflectionArg::Hill => Deflection::HillVortex,
+                DeflectionArg::Jimenez => Deflection::Jimenez,
+            };
+            if !(dt > 0.0 && duration > 0.0) {
+                return Err("--dt and --duration must be > 0".into());
+            }
+            let turb = load_inflow(&inflow)?.shared();
+            let models = Arc::new(FarmModels::new(&cfg, inflow.seed));
+            let mut farm = Farm::new(cfg, turb, models);
+            if start_yawed {
+                farm.reset_yaw_to(&yaw);
+            }
+            farm.set_yaw_setpoints(&yaw);
+            let n = yaw.len();
+            let mut w = std::io::BufWriter::new(
+                std::fs::File::create(&out).map_err(|e| format!("{}: {e}", out.display()))?,
+            );
+            let mut header = vec!["t_s".to_string()];
+            for col in [
+                "power_kw",
+                "yaw_deg",
+                "rotor_ws",
+                "ct",
+                "nacelle_ws",
+                "nacelle_wd",
+            ] {
+                header.extend((0..n).map(|i| format!("{col}_{i}")));
+            }
+            writeln!(w, "{}", header.join(",")).map_err(|e| e.to_string())?;
+            let steps = (duration / dt).round() as u64;
+            let pb = bar(steps, "simulating");
+            let mut series: Vec<(f64, Vec<f64>, Vec<f64>)> = Vec::new();
+            for _ in 0..steps {
+                farm.step();
+                let ts = farm.turbines();
+                let mut row = vec![format!("{:.3}", farm.time_s())];
+                row.extend(ts.iter().map(|t| format!("{:.3}", t.power_kw)));
+                row.extend(ts.iter().map(|t| format!("{:.4}", t.actuator.yaw_deg)));
+                row.extend(ts.iter().map(|t| format!("{:.4}", t.rotor_ws_ms)));
+                row.extend(ts.iter().map(|t| format!("{:.4}", t.ct)));
+                row.extend(ts.iter().map(|t| format!("{:.4}", t.nacelle_ws_ms)));
+                row.extend(ts.iter().map(|t| format!("{:.3}", t.nacelle_wd_deg)));
+                writeln!(w, "{}", row.join(",")).map_err(|e| e.to_string())?;
+                series.push((
+                    farm.time_s(),
+                    ts.iter().map(|t| t.power_kw).collect(),
+                    ts.iter().map(|t| t.actuator.yaw_deg).collect(),
+                ));
+                pb.inc(1);
+            }
+            pb.finish_and_clear();
+            w.flush().map_err(|e| e.to_string())?;
+            let means: Vec<String> = (0..n)
+                .map(|i| {
+                    format!(
+                        "{:.1}",
+                        series.iter().map(|s| s.1[i]).sum::<f64>() / series.len() as f64
+                    )
+                })
+                .collect();
+            println!(
+                "wrote {} ({} steps); mean power per turbine [kW]: {}",
+                out.display(),
+                steps,
+                means.join(", ")
+            );
+            if let Some(p) = plot {
+                wakesteer_sim::plot::power_yaw_png(&p, &series)
+                    .map_err(|e| format!("plot: {e}"))?;
+                println!("wrote {}", p.display());
+            }
+            Ok(())
+        }
+        Command::Boxes {
+            count,
+            seed,
+            out,
+            grid,
+            spacing,
+            ws,
+            ti,
+        } => {
+            let spec = BoxSpec {
+                grid: grid_from(&grid, &spacing)?,
+                mann: MannParams::default(),
+                ti,
+                ws_ms: ws,
+            };
+            let pb = bar(count as u64, "boxes");
+            let (mut made, mut reused) = (0, 0);
+            for k in 0..count as u64 {
+                let (_, generated) =
+                    pool::get_or_generate(&out, &spec, seed + k).map_err(|e| e.to_string())?;
+                if generated {
+                    made += 1
+                } else {
+                    reused += 1
+                }
+                pb.inc(1);
+            }
+            pb.finish_and_clear();
+            println!("{}: {made} generated, {reused} reused", out.display());
+            Ok(())
+        }
+        Command::Hawc2Export { inflow, out } => {
+            let b = load_inflow(&inflow)?;
+            let paths = b.export_hawc2(&out, "").map_err(|e| e.to_string())?;
+            let g = b.grid();
+            println!(
+                "wrote {} ({}x{}x{}, spacing {},{},{} m)",
+                paths.map(|p| p.display().to_string()).join(", "),
+                g.nx,
+                g.ny,
+                g.nz,
+                g.dx,
+                g.dy,
+                g.dz
+            );
+            Ok(())
+        }
+        Command::Bench {
+            duration,
+            no_box_gen,
+        } => {
+            wakesteer_sim::bench::run(duration, !no_box_gen);
+            Ok(())
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    match run(Cli::parse()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,131 @@
+//! Rotor-sector inflow sensors: 4 sectors (left, right, top, bottom) x 15 points on the rotor
+//! disk, each point's wind speed kept over a sliding window (10 minutes by default), giving
+//! per sector the space-averaged mean wind speed and turbulence intensity the DEL surrogate
+//! takes as inputs (paper, section DEL surrogate).
+
+/// Sectors in output order.
+pub const SECTORS: [&str; 4] = ["left", "right", "top", "bottom"];
+/// Points per sector.
+pub const POINTS_PER_SECTOR: usize = 15;
+
+/// Sensor positions, (y/R, z/R), sector-major (15 left, 15 right, 15 top, 15 bottom).
+/// Each sector is the 90 deg quadrant around its direction ("left" = +y, looking downwind),
+/// sampled at radii 0.35, 0.65, 0.9 R and azimuths -36, -18, 0, 18, 36 deg about its centre.
+pub fn sector_points() -> Vec<(f64, f64)> {
+    let centres = [90.0f64, 270.0, 0.0, 180.0]; // azimuth from +z toward +y: left, right, top, bottom
+    let mut pts = Vec::with_capacity(60);
+    for c in centres {
+        for r in [0.35, 0.65, 0.9] {
+            for da in [-36.0, -18.0, 0.0, 18.0, 36.0] {
+                let a = (c + da as f64).to_radians();
+                pts.push((r * a.sin(), r * a.cos()));
+            }
+        }
+    }
+    pts
+}
+
+/// Sector averages over the window.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SectorInputs {
+    /// Mean wind speed per sector (left, right, top, bottom), m/s.
+    pub ws_ms: [f64; 4],
+    /// Turbulence intensity per sector (mean over the sector's points of std/mean).
+    pub ti: [f64; 4],
+}
+
+/// Sliding-window statistics of the 60 sensor points of one rotor.
+#[derive(Clone, Debug)]
+pub struct SectorSensors {
+    window: usize,
+    buf: Vec<[f32; 60]>,
+    head: usize,
+    filled: usize,
+    sum: [f64; 60],
+    sumsq: [f64; 60],
+    since_resum: usize,
+}
+
+impl SectorSensors {
+    /// A window of `window` samples (600 at 1 s steps = 10 minutes).
+    pub fn new(window: usize) -> Self {
+        let window = window.max(1);
+        SectorSensors {
+            window,
+            buf: vec![[0.0; 60]; window],
+            head: 0,
+            filled: 0,
+            sum: [0.0; 60],
+            sumsq: [0.0; 60],
+            since_resum: 0,
+        }
+    }
+
+    /// Forget all samples.
+    pub fn clear(&mut self) {
+        *self = Self::new(self.window);
+    }
+
+    /// Add one sample of the 60 point wind speeds.
+    pub fn push(&mut self, u: &[f32; 60]) {
+        if self.filled == self.window {
+            let old = self.buf[self.head];
+            for i in 0..60 {
+                self.sum[i] -= old[i] as f64;
+                self.sumsq[i] -= (old[i] as f64).powi(2);
+            }
+        } else {
+            self.filled += 1;
+        }
+        self.buf[self.head] = *u;
+        for i in 0..60 {
+            self.sum[i] += u[i] as f64;
+            self.sumsq[i] += (u[i] as f64).powi(2);
+        }
+        self.head = (self.head + 1) % self.window;
+        self.since_resum += 1;
+        if self.since_resum >= 4 * self.window {
+            // Re-sum from the buffer now and then so running sums carry no drift.
+            self.since_resum = 0;
+            self.sum = [0.0; 60];
+            self.sumsq = [0.0; 60];
+            let n = self.filled;
+            for k in 0..n {
+                let row = &self.buf[(self.head + self.window - n + k) % self.window];
+                for i in 0..60 {
+                    self.sum[i] += row[i] as f64;
+                    self.sumsq[i] += (row[i] as f64).powi(2);
+                }
+            }
+        }
+    }
+
+    /// Samples in the window.
+    pub fn len(&self) -> usize {
+        self.filled
+    }
+
+    /// True before the first sample.
+    pub fn is_empty(&self) -> bool {
+        self.filled == 0
+    }
+
+    /// Sector means and TIs over the window so far.
+    pub fn inputs(&self) -> SectorInputs {
+        let n = self.filled.max(1) as f64;
+        let mut out = SectorInputs::default();
+        for s in 0..4 {
+            let (mut ws, mut ti) = (0.0, 0.0);
+            for p in 0..POINTS_PER_SECTOR {
+                let i = s * POINTS_PER_SECTOR + p;
+                let m = self.sum[i] / n;
+                let var = (self.sumsq[i] / n - m * m).max(0.0);
+                ws += m;
+                ti += if m > 0.0 { var.sqrt() / m } else { 0.0 };
+            }
+            out.ws_ms[s] = ws / POINTS_PER_SECTOR as f64;
+            out.ti[s] = ti / POINTS_PER_SECTOR as f64;
+        }
+        out
+    }
+}

@@ -1,0 +1,97 @@
+//! Box files: round trips through the wakesteer format (memory-mapped) and HAWC2 files, and
+//! typed errors for truncated or corrupted files; the cache reuses what is on disk.
+
+use wakesteer_sim::pool::{self, BoxSpec};
+use wakesteer_sim::turbulence_box::BoxError;
+use wakesteer_sim::{BoxGrid, TurbulenceBox};
+
+fn spec() -> BoxSpec {
+    BoxSpec {
+        grid: BoxGrid {
+            nx: 64,
+            ny: 16,
+            nz: 8,
+            dx: 3.0,
+            dy: 4.0,
+            dz: 5.0,
+        },
+        ..BoxSpec::paper(10.0, 0.05)
+    }
+}
+
+fn bits(b: &TurbulenceBox) -> Vec<u32> {
+    b.data().iter().map(|v| v.to_bits()).collect()
+}
+
+#[test]
+fn wakesteer_box_file_round_trip_and_errors() {
+    let dir = tempdir("wsbox");
+    let b = spec().generate(4);
+    let path = dir.join("a.wsbox");
+    b.write(&path).unwrap();
+    let r = TurbulenceBox::open(&path, true).unwrap();
+    assert_eq!(bits(&b), bits(&r));
+    assert_eq!(b.grid(), r.grid());
+    assert_eq!(b.meta(), r.meta());
+    // Sampling at grid points returns the stored values; between points it interpolates.
+    let g = *r.grid();
+    let v = r.sample(1, 5.0 * g.dx, 3.0 * g.dy, 2.0 * g.dz);
+    assert_eq!(v as f32, r.component(1)[(5 * g.ny + 3) * g.nz + 2]);
+    // Periodic in x.
+    assert_eq!(
+        r.sample(0, 1.5, 2.0, 3.0),
+        r.sample(0, 1.5 + g.lx(), 2.0, 3.0)
+    );
+
+    let bytes = std::fs::read(&path).unwrap();
+    std::fs::write(dir.join("t.wsbox"), &bytes[..bytes.len() - 7]).unwrap();
+    assert!(matches!(
+        TurbulenceBox::open(&dir.join("t.wsbox"), false),
+        Err(BoxError::Format(_))
+    ));
+    let mut bad = bytes.clone();
+    let n = bad.len();
+    bad[n - 10] ^= 0x40;
+    std::fs::write(dir.join("c.wsbox"), &bad).unwrap();
+    assert!(matches!(
+        TurbulenceBox::open(&dir.join("c.wsbox"), true),
+        Err(BoxError::Checksum { .. })
+    ));
+    std::fs::write(dir.join("m.wsbox"), b"not a box at all, definitely not").unwrap();
+    assert!(TurbulenceBox::open(&dir.join("m.wsbox"), false).is_err());
+}
+
+#[test]
+fn hawc2_round_trip() {
+    let dir = tempdir("hawc2");
+    let b = spec().generate(9);
+    let paths = b.export_hawc2(&dir, "turb_").unwrap();
+    assert_eq!(std::fs::metadata(&paths[0]).unwrap().len(), 4 * 64 * 16 * 8);
+    let r = TurbulenceBox::import_hawc2([&paths[0], &paths[1], &paths[2]], *b.grid(), *b.meta())
+        .unwrap();
+    assert_eq!(bits(&b), bits(&r));
+    // Wrong grid: a clear error, not a panic.
+    let wrong = BoxGrid {
+        nx: 65,
+        ..*b.grid()
+    };
+    assert!(matches!(
+        TurbulenceBox::import_hawc2([&paths[0], &paths[1], &paths[2]], wrong, *b.meta()),
+        Err(BoxError::Format(_))
+    ));
+}
+
+#[test]
+fn pool_reuses_boxes_on_disk() {
+    let dir = tempdir("pool");
+    let (a, made_a) = pool::get_or_generate(&dir, &spec(), 1).unwrap();
+    let (b, made_b) = pool::get_or_generate(&dir, &spec(), 1).unwrap();
+    assert!(made_a && !made_b);
+    assert_eq!(bits(&a), bits(&b));
+}
+
+fn tempdir(tag: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("wakesteer-sim-test-{tag}-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}

@@ -1,0 +1,237 @@
+//! Physics tests that can fail: table power in free stream, wake losses and their recovery
+//! with spacing, the wake-steering gain for both yaw signs (both deflection models), the yaw
+//! rate limit, determinism, and lock-step farms on one shared box.
+
+use std::sync::{Arc, OnceLock};
+use wakesteer_sim::pool::BoxSpec;
+use wakesteer_sim::turbine::TurbineCurves;
+use wakesteer_sim::{BoxGrid, Deflection, Farm, FarmConfig, FarmModels, TurbulenceBox};
+
+/// A small box (1024 x 32 x 32, 3 x 8 x 8 m: 3 km by 256 m by 256 m), TI 5 % at 10 m/s.
+fn test_box() -> Arc<TurbulenceBox> {
+    static B: OnceLock<Arc<TurbulenceBox>> = OnceLock::new();
+    B.get_or_init(|| {
+        let grid = BoxGrid {
+            nx: 1024,
+            ny: 32,
+            nz: 32,
+            dx: 3.0,
+            dy: 8.0,
+            dz: 8.0,
+        };
+        BoxSpec {
+            grid,
+            ..BoxSpec::paper(10.0, 0.05)
+        }
+        .generate(3)
+        .shared()
+    })
+    .clone()
+}
+
+/// Mean power per turbine over [t_from, duration].
+fn mean_power(
+    cfg: FarmConfig,
+    turb: Arc<TurbulenceBox>,
+    yaw: &[f64],
+    duration: f64,
+    t_from: f64,
+) -> Vec<f64> {
+    let models = Arc::new(FarmModels::new(&cfg, 1));
+    let mut farm = Farm::new(cfg, turb, models);
+    farm.reset_yaw_to(yaw);
+    let n = farm.turbines().len();
+    let (mut sum, mut k) = (vec![0.0; n], 0);
+    while farm.time_s() < duration {
+        farm.step();
+        if farm.time_s() >= t_from {
+            for (s, t) in sum.iter_mut().zip(farm.turbines()) {
+                *s += t.power_kw;
+            }
+            k += 1;
+        }
+    }
+    sum.iter().map(|s| s / k as f64).collect()
+}
+
+#[test]
+fn free_stream_turbine_produces_the_table_power() {
+    let grid = BoxGrid {
+        nx: 256,
+        ny: 32,
+        nz: 32,
+        dx: 8.0,
+        dy: 8.0,
+        dz: 8.0,
+    };
+    let laminar = TurbulenceBox::laminar(grid).shared();
+    let p = mean_power(
+        FarmConfig::paper(6.0),
+        laminar,
+        &[0.0, 0.0, 0.0],
+        300.0,
+        200.0,
+    );
+    assert!(
+        (p[0] - 1767.0).abs() < 1e-6,
+        "laminar free-stream power {}",
+        p[0]
+    );
+    let table = TurbineCurves::swt23();
+    let p20 = mean_power(
+        FarmConfig::paper(6.0),
+        TurbulenceBox::laminar(grid).shared(),
+        &[20.0, 0.0, 0.0],
+        300.0,
+        200.0,
+    );
+    assert!(
+        (p20[0] - table.power_kw(10.0, 20.0)).abs() < 1e-6,
+        "yawed power {}",
+        p20[0]
+    );
+    // In turbulence the mean stays close to the table value at the mean speed.
+    let pt = mean_power(
+        FarmConfig::paper(6.0),
+        test_box(),
+        &[0.0, 0.0, 0.0],
+        900.0,
+        100.0,
+    );
+    assert!(
+        (pt[0] / 1767.0 - 1.0).abs() < 0.04,
+        "turbulent free-stream power {}",
+        pt[0]
+    );
+}
+
+#[test]
+fn waked_turbine_loses_power_and_recovers_with_spacing() {
+    let p6 = mean_power(
+        FarmConfig::paper(6.0),
+        test_box(),
+        &[0.0, 0.0, 0.0],
+        900.0,
+        200.0,
+    );
+    assert!(p6[1] < 0.6 * p6[0], "6D waked {} vs front {}", p6[1], p6[0]);
+    let p4 = mean_power(
+        FarmConfig::paper(4.0),
+        test_box(),
+        &[0.0, 0.0, 0.0],
+        900.0,
+        200.0,
+    );
+    let p10 = mean_power(
+        FarmConfig::paper(10.0),
+        test_box(),
+        &[0.0, 0.0, 0.0],
+        900.0,
+        250.0,
+    );
+    assert!(
+        p4[1] < p6[1] && p6[1] < p10[1],
+        "recovery with spacing: 4D {} 6D {} 10D {}",
+        p4[1],
+        p6[1],
+        p10[1]
+    );
+}
+
+#[test]
+fn yawing_the_front_turbine_raises_the_second_turbines_power() {
+    for deflection in [Deflection::HillVortex, Deflection::Jimenez] {
+        let mut cfg = FarmConfig::paper(6.0);
+        cfg.deflection = deflection;
+        let p0 = mean_power(cfg.clone(), test_box(), &[0.0, 0.0, 0.0], 900.0, 200.0);
+        for yaw in [20.0, -20.0] {
+            let p = mean_power(cfg.clone(), test_box(), &[yaw, 0.0, 0.0], 900.0, 200.0);
+            assert!(
+                p[1] > 1.15 * p0[1],
+                "{deflection:?} yaw {yaw}: WT1 {} vs {} at 0",
+                p[1],
+                p0[1]
+            );
+            assert!(p[0] < p0[0], "the yawed turbine itself loses power");
+        }
+    }
+}
+
+#[test]
+fn yaw_actuator_never_exceeds_the_rate_limit_in_the_farm() {
+    let cfg = FarmConfig::paper(6.0);
+    let models = Arc::new(FarmModels::new(&cfg, 1));
+    let mut farm = Farm::new(cfg, test_box(), models);
+    let setpoints = [
+        [30.0, -30.0, 12.0],
+        [-30.0, 30.0, f64::NAN],
+        [5.0, 1000.0, -1000.0],
+    ];
+    let mut prev: Vec<f64> = farm.turbines().iter().map(|t| t.actuator.yaw_deg).collect();
+    for k in 0..600 {
+        if k % 200 == 0 {
+            farm.set_yaw_setpoints(&setpoints[k / 200]);
+        }
+        farm.step();
+        for (t, p) in farm.turbines().iter().zip(prev.iter_mut()) {
+            let y = t.actuator.yaw_deg;
+            assert!((y - *p).abs() <= 0.25 + 1e-12, "rate {} -> {}", p, y);
+            assert!(y.abs() <= 30.0);
+            *p = y;
+        }
+    }
+}
+
+#[test]
+fn same_seed_same_output_and_lock_step_farms_share_the_box() {
+    let grid = BoxGrid {
+        nx: 256,
+        ny: 16,
+        nz: 16,
+        dx: 4.0,
+        dy: 16.0,
+        dz: 16.0,
+    };
+    let spec = BoxSpec {
+        grid,
+        ..BoxSpec::paper(10.0, 0.05)
+    };
+    let (a, b, c) = (spec.generate(5), spec.generate(5), spec.generate(6));
+    assert_eq!(bytemuck_bits(a.data()), bytemuck_bits(b.data()));
+    assert_ne!(bytemuck_bits(a.data()), bytemuck_bits(c.data()));
+
+    let turb = test_box();
+    let cfg = FarmConfig::paper(6.0);
+    let models = Arc::new(FarmModels::new(&cfg, 1));
+    let before = Arc::strong_count(&turb);
+    let mut agents = Farm::new(cfg.clone(), turb.clone(), models.clone());
+    let mut baseline = Farm::new(cfg.clone(), turb.clone(), models.clone());
+    let mut again = Farm::new(cfg, turb.clone(), models);
+    assert_eq!(
+        Arc::strong_count(&turb),
+        before + 3,
+        "farms share the box, no copy"
+    );
+    agents.set_yaw_setpoints(&[20.0, 0.0, 0.0]);
+    again.set_yaw_setpoints(&[20.0, 0.0, 0.0]);
+    for _ in 0..400 {
+        agents.step();
+        baseline.step();
+        again.step();
+        let bits = |f: &Farm| {
+            f.turbines()
+                .iter()
+                .map(|t| t.power_kw.to_bits())
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(bits(&agents), bits(&again));
+    }
+    assert_ne!(
+        agents.turbines()[1].power_kw,
+        baseline.turbines()[1].power_kw
+    );
+}
+
+fn bytemuck_bits(v: &[f32]) -> Vec<u32> {
+    v.iter().map(|x| x.to_bits()).collect()
+}

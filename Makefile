@@ -1,5 +1,5 @@
 # The two set-up commands of the README. Each installs what is missing first (idempotent).
-.PHONY: setup demo test measure bench
+.PHONY: setup demo test measure bench surrogate
 
 setup:
 	bash scripts/setup.sh
@@ -8,16 +8,19 @@ setup:
 demo: setup
 	bash scripts/demo.sh
 
-## All tests: host workspace (incl. QEMU equivalence and the no-panic link check) and the
-## runtime's build for the Cortex-M4F target.
+## All tests (see scripts/test.sh).
 test: setup
-	cargo build --manifest-path runtime-nostd/Cargo.toml --target thumbv7em-none-eabihf
-	cargo test --workspace
-	cd firmware-example && cargo build --release --bin nopanic-check
+	bash scripts/test.sh
 
 ## Measurements quoted in the README.
 measure: setup
 	bash scripts/measure-firmware.sh
 	cargo bench -p wakesteer-tests --bench controller_step
+	cargo run --release -p wakesteer-sim -- bench --surrogate sim/data/del_surrogate.bin
 
 bench: measure
+
+## Regenerate the DEL surrogate and its data (about 2 minutes on 2 cores).
+surrogate: setup
+	cargo run --release -p wakesteer-sim -- loads-dataset --cases 240 --seed 1 --boxes 6 --out sim/data/del_loads.csv
+	bash -c 'source scripts/libtorch-env.sh && cargo run --release -p wakesteer-trainer -- surrogate fit --data sim/data/del_loads.csv --out sim/data/del_surrogate.bin --holdout-out sim/data/del_surrogate_holdout.csv'

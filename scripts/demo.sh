@@ -4,6 +4,7 @@
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
+source scripts/libtorch-env.sh
 out=${OUT:-out}
 mkdir -p "$out"
 trainer="cargo run -q --release -p wakesteer-trainer --"

@@ -4,6 +4,7 @@
 # use of that step (stack painting), struct sizes, and flash/RAM of the firmware ELF.
 # Usage: scripts/measure-firmware.sh [policy.bin]   (default: synthetic paper-sized, seed 1)
 set -euo pipefail
+source "$(dirname "$0")/libtorch-env.sh"
 root=$(cd "$(dirname "$0")/.." && pwd)
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT

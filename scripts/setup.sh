@@ -1,13 +1,16 @@
 #!/usr/bin/env bash
 # Installs what wakesteer needs and is missing; idempotent (a second run takes about a second).
-#   apt: qemu-system-arm (runs the Cortex-M4F firmware), binutils-arm-none-eabi (size, nm)
+#   apt: qemu-system-arm (runs the Cortex-M4F firmware), binutils-arm-none-eabi (size, nm),
+#        fonts-dejavu-core (text in the PNG plots)
 #   rustup: the thumbv7em-none-eabihf target
+#   libtorch (torch 2.13.0 wheel from PyPI, for tch): scripts/setup-libtorch.sh
 set -euo pipefail
 sudo_cmd=""
 [ "$(id -u)" -ne 0 ] && sudo_cmd="sudo"
 pkgs=""
 command -v qemu-system-arm >/dev/null 2>&1 || pkgs="$pkgs qemu-system-arm"
 command -v arm-none-eabi-size >/dev/null 2>&1 || pkgs="$pkgs binutils-arm-none-eabi"
+[ -f /usr/share/fonts/truetype/dejavu/DejaVuSans.ttf ] || pkgs="$pkgs fonts-dejavu-core"
 if [ -n "$pkgs" ]; then
   echo "setup: apt-get install$pkgs"
   $sudo_cmd apt-get update -qq
@@ -17,3 +20,4 @@ if ! rustup target list --installed | grep -qx thumbv7em-none-eabihf; then
   echo "setup: rustup target add thumbv7em-none-eabihf"
   rustup target add thumbv7em-none-eabihf
 fi
+bash "$(dirname "$0")/setup-libtorch.sh" >/dev/null

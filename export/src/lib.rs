@@ -60,6 +60,7 @@ pub fn paper_header(n_turbines: u8, window_len: u16, provenance: Provenance) -> 
     };
     BlobHeader {
         n_turbines,
+        input_dim: wakesteer_runtime::blob::POLICY_INPUT_DIM,
         control_interval_s: 10.0,
         action_mode: ActionMode::Setpoint as u8,
         yaw_min_deg: -30.0,

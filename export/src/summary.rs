@@ -57,13 +57,14 @@ pub fn summary(policy: &Policy<'_>, blob_len: usize) -> String {
         p.seed, p.train_steps, p.config_hash
     );
     for a in policy.actors() {
-        let shape: Vec<String> = std::iter::once(a.layers[0].inputs.to_string())
-            .chain(
-                a.layers
-                    .iter()
-                    .map(|l| format!("{}({:?})", l.outputs, l.activation)),
-            )
-            .collect();
+        let shape: Vec<String> =
+            std::iter::once(a.layers.first().map_or(0, |l| l.inputs).to_string())
+                .chain(
+                    a.layers
+                        .iter()
+                        .map(|l| format!("{}({:?})", l.outputs, l.activation)),
+                )
+                .collect();
         let _ = writeln!(
             s,
             "  actor turbine {}    {}  [{} MACs]",

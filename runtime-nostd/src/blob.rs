@@ -12,6 +12,9 @@
 
 use crate::actor::{Activation, ActorView, LayerView};
 use crate::observation::{ObsRange, OBS_DIM};
+
+/// `input_dim` of a yaw policy.
+pub const POLICY_INPUT_DIM: u8 = OBS_DIM as u8;
 use crate::{MAX_ACTORS, MAX_LAYERS, MAX_WIDTH, MAX_WINDOW};
 use core::fmt;
 use serde::{Deserialize, Serialize};
@@ -52,7 +55,8 @@ impl ActionMode {
 /// Where the weights came from.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Provenance {
-    /// 0 = synthetic (seeded random weights), 1 = trained by `trainer train`.
+    /// 0 = synthetic (seeded random weights), 1 = trained by `trainer train`, 2 = DEL
+    /// surrogate fitted by `trainer surrogate fit`.
     pub source: u8,
     /// FNV-1a 64 hash of the training config text (0 for synthetic).
     pub config_hash: u64,
@@ -69,6 +73,9 @@ pub struct Provenance {
 pub struct BlobHeader {
     /// Number of turbines in the farm the policy was made for.
     pub n_turbines: u8,
+    /// Inputs of each network's first layer: 6 for a yaw policy (the observation); other
+    /// dense networks in this format (the DEL surrogate: 9) have their own.
+    pub input_dim: u8,
     /// Control interval, s (paper: 10 s).
     pub control_interval_s: f32,
     /// Wire code of [`ActionMode`].
@@ -290,6 +297,9 @@ fn check_header(h: &BlobHeader) -> Result<(), BlobError> {
     if h.n_turbines == 0 {
         return Err(BlobError::BadHeader("n_turbines is 0"));
     }
+    if h.input_dim == 0 {
+        return Err(BlobError::BadHeader("input_dim is 0"));
+    }
     if !(h.control_interval_s.is_finite() && h.control_interval_s > 0.0) {
         return Err(BlobError::BadHeader(
             "control_interval_s must be finite and > 0",
@@ -433,7 +443,7 @@ impl<'a> Policy<'a> {
                 });
             }
             let mut layers: heapless::Vec<LayerView<'a>, MAX_LAYERS> = heapless::Vec::new();
-            let mut expect_inputs = OBS_DIM;
+            let mut expect_inputs = header.input_dim as usize;
             for li in 0..n_layers {
                 let (lr, r) = postcard::take_from_bytes::<LayerRecord<'a>>(rest)
                     .map_err(BlobError::Decode)?;

@@ -51,6 +51,11 @@ pub struct YawCommand {
 pub enum ControllerError {
     /// The blob has no actor for this turbine.
     UnknownTurbine(u8),
+    /// The blob's networks do not take the 6-feature observation (not a yaw policy).
+    NotAPolicy {
+        /// The blob's input_dim.
+        input_dim: u8,
+    },
 }
 
 impl core::fmt::Display for ControllerError {
@@ -58,6 +63,12 @@ impl core::fmt::Display for ControllerError {
         match self {
             ControllerError::UnknownTurbine(t) => {
                 write!(f, "the policy has no actor for turbine {t}")
+            }
+            ControllerError::NotAPolicy { input_dim } => {
+                write!(
+                    f,
+                    "the blob's networks take {input_dim} inputs, a yaw policy takes 6"
+                )
             }
         }
     }

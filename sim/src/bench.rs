@@ -21,8 +21,13 @@ pub fn thread_cpu_s() -> f64 {
 /// Reference solver cost, CPU-s per simulated second (DYNAMIKS, paper case, dt = 1 s).
 pub const REFERENCE_CPU_S_PER_SIM_S: f64 = 0.12;
 
-/// Run the benchmark and print a report.
-pub fn run(duration_s: f64, box_gen: bool) {
+/// Run the benchmark and print a report; with a surrogate, also time one DEL evaluation
+/// (the sector features of one turbine through the 9-64-64-1 network).
+pub fn run(
+    duration_s: f64,
+    box_gen: bool,
+    surrogate: Option<&crate::loads::surrogate::DelSurrogate>,
+) {
     let spec = BoxSpec::paper(10.0, 0.05);
     let t0 = thread_cpu_s();
     let w0 = std::time::Instant::now();
@@ -78,4 +83,21 @@ pub fn run(duration_s: f64, box_gen: bool) {
         1.0 / one,
         1.0 / two
     );
+    if let Some(s) = surrogate {
+        let n = 100_000;
+        let x = crate::loads::surrogate::features(&agents.sector_inputs(1), 0.0);
+        let t0 = thread_cpu_s();
+        let mut acc = 0.0;
+        for k in 0..n {
+            let mut xi = x;
+            xi[8] = (k % 60) as f32 - 30.0;
+            acc += s.predict(std::hint::black_box(&xi));
+        }
+        let per = (thread_cpu_s() - t0) / n as f64;
+        std::hint::black_box(acc);
+        println!(
+            "  DEL surrogate evaluation:  {:>8.2} us CPU per turbine and call",
+            per * 1e6
+        );
+    }
 }

@@ -279,6 +279,27 @@ impl Farm {
         self.update_turbines_without_sensors();
     }
 
+    /// DEL estimate per turbine (kNm) from the surrogate on the 10-minute sector averages and
+    /// the current yaw offset: the in-the-loop load signal of the reward.
+    pub fn del_estimates(&self, surrogate: &crate::loads::surrogate::DelSurrogate) -> Vec<f64> {
+        (0..self.turbines.len())
+            .map(|i| {
+                let x = crate::loads::surrogate::features(
+                    &self.sector_inputs(i),
+                    self.turbines[i].actuator.yaw_deg,
+                );
+                surrogate.predict(&x)
+            })
+            .collect()
+    }
+
+    /// Empty the sector-sensor windows (start of a 10-minute analysis).
+    pub fn clear_sensors(&mut self) {
+        for s in &mut self.sensors {
+            s.clear();
+        }
+    }
+
     /// Sector-sensor averages of turbine `i` over the sensor window.
     pub fn sector_inputs(&self, i: usize) -> SectorInputs {
         self.sensors[i].inputs()
@@ -286,7 +307,13 @@ impl Farm {
 
     #[inline]
     fn box_coords(&self, x: f64, y: f64, z: f64) -> (f64, f64, f64) {
+        self.box_coords_at(x, y, z, 0.0)
+    }
+
+    #[inline]
+    fn box_coords_at(&self, x: f64, y: f64, z: f64, tau_s: f64) -> (f64, f64, f64) {
         let g = self.turb.grid();
+        let x = x - self.cfg.ws_ms * tau_s;
         // Box x moves with the flow; the row sits on the box's lateral centre line; box z is
         // height above ground (as DYNAMIKS samples a box: same region, same realisation).
         (x - self.cfg.ws_ms * self.t_s, y + 0.5 * g.ly(), z)
@@ -348,7 +375,13 @@ impl Farm {
 
     /// Streamwise wind at a point including all wakes except `own` (and added turbulence), m/s.
     fn waked_u(&self, own: usize, x: f64, y: f64, z: f64) -> (f64, f64) {
-        let (bx, by, bz) = self.box_coords(x, y, z);
+        self.waked_u_at(own, x, y, z, 0.0)
+    }
+
+    /// As `waked_u`, with the frozen turbulence advanced by `tau_s` (wakes as they are now):
+    /// sub-step sampling for the rotating-blade load model.
+    fn waked_u_at(&self, own: usize, x: f64, y: f64, z: f64, tau_s: f64) -> (f64, f64) {
+        let (bx, by, bz) = self.box_coords_at(x, y, z, tau_s);
         let u_amb = self.cfg.ws_ms + self.turb.sample(0, bx, by, bz);
         let mut acc = 0.0;
         let mut added = 0.0;
@@ -373,10 +406,17 @@ impl Farm {
     /// Inflow (u, v, w) at a point on turbine `i`'s rotor plane, offsets in m from the hub:
     /// ambient turbulence, wakes of the other turbines and wake-added turbulence.
     pub fn inflow_at(&self, i: usize, dy_m: f64, dz_m: f64) -> [f64; 3] {
+        self.inflow_at_time(i, dy_m, dz_m, 0.0)
+    }
+
+    /// [`Farm::inflow_at`] `tau_s` seconds after the current time (turbulence advected,
+    /// wakes frozen; `0 <= tau_s < dt_s` for sub-step sampling).
+    pub fn inflow_at_time(&self, i: usize, dy_m: f64, dz_m: f64, tau_s: f64) -> [f64; 3] {
         let t = &self.turbines[i];
         let (x, y, z) = (t.x_m, t.y_m + dy_m, HUB_HEIGHT_M + dz_m);
-        let (u, _) = self.waked_u(i, x, y, z);
-        let [_, v, w] = self.ambient(x, y, z);
+        let (u, _) = self.waked_u_at(i, x, y, z, tau_s);
+        let (bx, by, bz) = self.box_coords_at(x, y, z, tau_s);
+        let [_, v, w] = self.turb.sample_uvw(bx, by, bz);
         [u, v, w]
     }
 

@@ -1,8 +1,11 @@
 //! `trainer`: wakesteer's command line for policies.
 //!
 //! Subcommands now: `export` (synthetic actors; trained runs come with the trainer issue),
-//! `inspect` (validate a blob with the runtime's parser and summarise it), and `scada-trace`
-//! (a synthetic SCADA trace with faults, for replaying a policy on the firmware).
+//! `inspect` (validate a blob with the runtime's parser and summarise it), `scada-trace`
+//! (a synthetic SCADA trace with faults, for replaying a policy on the firmware), and
+//! `surrogate fit` (the DEL surrogate, tch).
+
+mod surrogate;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -39,6 +42,11 @@ enum Command {
         /// The blob.
         file: PathBuf,
     },
+    /// The sector-averaged DEL surrogate.
+    Surrogate {
+        #[command(subcommand)]
+        command: SurrogateCommand,
+    },
     /// Write a synthetic SCADA trace (with NaN, spikes and 359->1 deg wraps).
     ScadaTrace {
         /// Seed.
@@ -53,6 +61,28 @@ enum Command {
         /// Output file.
         #[arg(long, default_value = "trace.bin")]
         out: PathBuf,
+    },
+}
+
+#[derive(Subcommand)]
+enum SurrogateCommand {
+    /// Fit the three-layer network on `sim loads-dataset` output and export it.
+    Fit {
+        /// Load cases CSV.
+        #[arg(long, default_value = "loads.csv")]
+        data: PathBuf,
+        /// Output blob.
+        #[arg(long, default_value = "del_surrogate.bin")]
+        out: PathBuf,
+        /// Held-out cases with predictions (CSV).
+        #[arg(long)]
+        holdout_out: Option<PathBuf>,
+        /// Adam epochs (full batch; 400 stops before the net over-fits 192 cases).
+        #[arg(long, default_value_t = 400)]
+        epochs: usize,
+        /// Seed.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
     },
 }
 
@@ -85,6 +115,44 @@ fn run(cli: Cli) -> Result<(), String> {
                 file.display(),
                 summary(&policy, bytes.as_bytes().len())
             );
+            Ok(())
+        }
+        Command::Surrogate {
+            command:
+                SurrogateCommand::Fit {
+                    data,
+                    out,
+                    holdout_out,
+                    epochs,
+                    seed,
+                },
+        } => {
+            let cfg = surrogate::FitConfig {
+                epochs,
+                seed,
+                ..Default::default()
+            };
+            let r = surrogate::fit(&data, &out, holdout_out.as_deref(), &cfg)?;
+            println!(
+                "wrote {} (9-{}-{}-1, {} training / {} held-out cases)",
+                out.display(),
+                cfg.hidden,
+                cfg.hidden,
+                r.n_train,
+                r.n_holdout
+            );
+            println!(
+                "R^2 train {:.3}, held-out {:.3}; held-out mean |error| {:.1} %",
+                r.r2_train,
+                r.r2_holdout,
+                100.0 * r.mare_holdout
+            );
+            for (g, n, r2, e) in &r.by_group {
+                println!(
+                    "  held-out {g:<6} {n:>3} cases: R^2 {r2:.3}, mean |error| {:.1} %",
+                    100.0 * e
+                );
+            }
             Ok(())
         }
         Command::ScadaTrace {

@@ -77,6 +77,13 @@ enum Command {
         /// Start with the yaw offsets already at --yaw (default: start at 0 and yaw at the rate limit).
         #[arg(long)]
         start_yawed: bool,
+        /// DEL surrogate file: adds `del_est_<i>` columns (kNm, 10-minute sliding window).
+        #[arg(long)]
+        surrogate: Option<PathBuf>,
+        /// Simulate blade-root flapwise moments and report each turbine's rainflow DEL over
+        /// the last 600 s.
+        #[arg(long)]
+        loads: bool,
         #[command(flatten)]
         inflow: InflowArgs,
         /// Output CSV.
@@ -110,6 +117,24 @@ enum Command {
         #[arg(long, default_value_t = 0.05)]
         ti: f64,
     },
+    /// Generate surrogate training data: 10-minute load cases (sector inputs + rainflow DEL).
+    LoadsDataset {
+        /// Number of cases.
+        #[arg(long, default_value_t = 240)]
+        cases: usize,
+        /// Seed of the case draw (and first seed of the base boxes).
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Base Mann boxes (2048x64x64, scaled per case).
+        #[arg(long, default_value_t = 6)]
+        boxes: usize,
+        /// Worker threads.
+        #[arg(long, default_value_t = 2)]
+        threads: usize,
+        /// Output CSV.
+        #[arg(long, default_value = "loads.csv")]
+        out: PathBuf,
+    },
     /// Write a box (given or generated from --ws/--ti/--seed) as HAWC2 binary files u.bin, v.bin, w.bin.
     Hawc2Export {
         #[command(flatten)]
@@ -126,6 +151,9 @@ enum Command {
         /// Skip timing the 4096x64x64 box generation (use a 1024x64x64 box).
         #[arg(long)]
         no_box_gen: bool,
+        /// Also time the DEL surrogate in this file.
+        #[arg(long)]
+        surrogate: Option<PathBuf>,
     },
 }
 
@@ -207,10 +235,15 @@ fn run(cli: Cli) -> Result<(), String> {
             dt,
             deflection,
             start_yawed,
+            surrogate,
+            loads,
             inflow,
             out,
             plot,
         } => {
+            let surrogate = surrogate
+                .map(|p| wakesteer_sim::loads::surrogate::DelSurrogate::open(&p))
+                .transpose()?;
             let mut cfg = FarmConfig::paper(spacing_d);
             cfg.turbines_xy_m = (0..yaw.len())
                 .map(|i| (i as f64 * spacing_d * 93.0, 0.0))
@@ -237,16 +270,29 @@ fn run(cli: Cli) -> Result<(), String> {
                 std::fs::File::create(&out).map_err(|e| format!("{}: {e}", out.display()))?,
             );
             let mut header = vec!["t_s".to_string()];
-            for col in [
+            let mut cols = vec![
                 "power_kw",
                 "yaw_deg",
                 "rotor_ws",
                 "ct",
                 "nacelle_ws",
                 "nacelle_wd",
-            ] {
+            ];
+            if surrogate.is_some() {
+                cols.push("del_est");
+            }
+            for col in cols {
                 header.extend((0..n).map(|i| format!("{col}_{i}")));
             }
+            let mut flap: Vec<wakesteer_sim::loads::FlapLoads> = if loads {
+                (0..n)
+                    .map(|i| wakesteer_sim::loads::FlapLoads::new(i, 10))
+                    .collect()
+            } else {
+                vec![]
+            };
+            let mut del_sum = vec![0.0; n];
+            let mut del_count = 0usize;
             writeln!(w, "{}", header.join(",")).map_err(|e| e.to_string())?;
             let steps = (duration / dt).round() as u64;
             let pb = bar(steps, "simulating");
@@ -261,6 +307,17 @@ fn run(cli: Cli) -> Result<(), String> {
                 row.extend(ts.iter().map(|t| format!("{:.4}", t.ct)));
                 row.extend(ts.iter().map(|t| format!("{:.4}", t.nacelle_ws_ms)));
                 row.extend(ts.iter().map(|t| format!("{:.3}", t.nacelle_wd_deg)));
+                if let Some(s) = &surrogate {
+                    let d = farm.del_estimates(s);
+                    row.extend(d.iter().map(|v| format!("{v:.2}")));
+                    if farm.time_s() >= 600.0 {
+                        del_sum.iter_mut().zip(&d).for_each(|(a, b)| *a += b);
+                        del_count += 1;
+                    }
+                }
+                for f in flap.iter_mut() {
+                    f.record(&farm);
+                }
                 writeln!(w, "{}", row.join(",")).map_err(|e| e.to_string())?;
                 series.push((
                     farm.time_s(),
@@ -285,6 +342,36 @@ fn run(cli: Cli) -> Result<(), String> {
                 steps,
                 means.join(", ")
             );
+            if del_count > 0 {
+                let d: Vec<String> = del_sum
+                    .iter()
+                    .map(|s| format!("{:.1}", s / del_count as f64))
+                    .collect();
+                println!(
+                    "mean surrogate DEL estimate from t = 600 s [kNm]: {}",
+                    d.join(", ")
+                );
+            }
+            if loads {
+                use wakesteer_sim::loads::{damage_equivalent_load, N_REF_10MIN, WOHLER_M_BLADE};
+                let d: Vec<String> = flap
+                    .iter()
+                    .map(|f| {
+                        let k = f
+                            .series_knm
+                            .len()
+                            .saturating_sub((600.0 * f.rate_hz(dt)) as usize);
+                        format!(
+                            "{:.1}",
+                            damage_equivalent_load(&f.series_knm[k..], WOHLER_M_BLADE, N_REF_10MIN)
+                        )
+                    })
+                    .collect();
+                println!(
+                    "rainflow DEL of the blade-root flapwise moment, last 600 s [kNm]: {}",
+                    d.join(", ")
+                );
+            }
             if let Some(p) = plot {
                 wakesteer_sim::plot::power_yaw_png(&p, &series)
                     .map_err(|e| format!("plot: {e}"))?;
@@ -323,6 +410,51 @@ fn run(cli: Cli) -> Result<(), String> {
             println!("{}: {made} generated, {reused} reused", out.display());
             Ok(())
         }
+        Command::LoadsDataset {
+            cases,
+            seed,
+            boxes,
+            threads,
+            out,
+        } => {
+            use wakesteer_sim::loads::cases::{random_cases, simulate, BaseBoxes, CSV_HEADER};
+            let pb = bar(boxes as u64, "base boxes");
+            let base = {
+                let b = BaseBoxes::generate(boxes, seed);
+                pb.finish_and_clear();
+                b
+            };
+            let list = random_cases(cases, seed, boxes);
+            let pb = bar(cases as u64, "load cases");
+            let threads = threads.max(1);
+            let mut rows: Vec<Option<String>> = vec![None; cases];
+            std::thread::scope(|sc| {
+                let chunks: Vec<_> = rows
+                    .chunks_mut(cases.div_ceil(threads).max(1))
+                    .enumerate()
+                    .collect();
+                let chunk_len = cases.div_ceil(threads).max(1);
+                for (ci, chunk) in chunks {
+                    let (list, base, pb) = (&list, &base, &pb);
+                    sc.spawn(move || {
+                        for (j, slot) in chunk.iter_mut().enumerate() {
+                            *slot = Some(simulate(&list[ci * chunk_len + j], base).csv_row());
+                            pb.inc(1);
+                        }
+                    });
+                }
+            });
+            pb.finish_and_clear();
+            let mut text = String::from(CSV_HEADER);
+            text.push('\n');
+            for r in rows.into_iter().flatten() {
+                text.push_str(&r);
+                text.push('\n');
+            }
+            std::fs::write(&out, text).map_err(|e| format!("{}: {e}", out.display()))?;
+            println!("wrote {} ({cases} load cases)", out.display());
+            Ok(())
+        }
         Command::Hawc2Export { inflow, out } => {
             let b = load_inflow(&inflow)?;
             let paths = b.export_hawc2(&out, "").map_err(|e| e.to_string())?;
@@ -342,8 +474,12 @@ fn run(cli: Cli) -> Result<(), String> {
         Command::Bench {
             duration,
             no_box_gen,
+            surrogate,
         } => {
-            wakesteer_sim::bench::run(duration, !no_box_gen);
+            let s = surrogate
+                .map(|p| wakesteer_sim::loads::surrogate::DelSurrogate::open(&p))
+                .transpose()?;
+            wakesteer_sim::bench::run(duration, !no_box_gen, s.as_ref());
             Ok(())
         }
     }

@@ -1,0 +1,329 @@
+//! `trainer surrogate fit`: the paper's three-layer DEL surrogate, fitted with tch on the load
+//! cases of `sim loads-dataset`, exported in the dense-layer blob format so `sim` evaluates it
+//! in pure Rust.
+//!
+//! Inputs (9): 10-minute sector means of wind speed (left, right, top, bottom), sector TIs,
+//! yaw offset. Output: blade-root flapwise DEL, kNm. Inputs and target are standardised for
+//! training; the standardisation is folded into the first and last layer before export, so
+//! the file maps raw inputs to kNm.
+
+use std::path::Path;
+use tch::nn::{self, Module, OptimizerConfig};
+use tch::{Device, Kind, Tensor};
+use wakesteer_export::{
+    build_blob, paper_header, Activation, ActorSpec, LayerSpec, PolicySpec, Provenance,
+};
+
+/// Fit settings.
+#[derive(Clone, Debug)]
+pub struct FitConfig {
+    /// Hidden width of the two hidden layers.
+    pub hidden: i64,
+    /// Full-batch Adam epochs.
+    pub epochs: usize,
+    /// Learning rate.
+    pub lr: f64,
+    /// Fraction of cases held out.
+    pub holdout: f64,
+    /// Seed (split and initialisation).
+    pub seed: u64,
+}
+
+impl Default for FitConfig {
+    fn default() -> Self {
+        FitConfig {
+            hidden: 64,
+            epochs: 400,
+            lr: 2e-3,
+            holdout: 0.2,
+            seed: 1,
+        }
+    }
+}
+
+/// Held-out quality.
+#[derive(Clone, Debug)]
+pub struct FitReport {
+    /// Training cases.
+    pub n_train: usize,
+    /// Held-out cases.
+    pub n_holdout: usize,
+    /// R^2 on the held-out cases.
+    pub r2_holdout: f64,
+    /// R^2 on the training cases.
+    pub r2_train: f64,
+    /// Per group ("free", "waked"): (cases, R^2, mean absolute relative error).
+    pub by_group: Vec<(String, usize, f64, f64)>,
+    /// Mean absolute relative error on the held-out cases.
+    pub mare_holdout: f64,
+}
+
+struct Data {
+    x: Vec<[f32; 9]>,
+    y: Vec<f32>,
+    waked: Vec<bool>,
+    rows: Vec<String>,
+}
+
+fn read_csv(path: &Path) -> Result<(String, Data), String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let mut lines = text.lines();
+    let header = lines.next().ok_or("empty file")?.to_string();
+    let cols: Vec<&str> = header.split(',').collect();
+    let idx = |name: &str| {
+        cols.iter()
+            .position(|c| *c == name)
+            .ok_or(format!("{}: no column {name}", path.display()))
+    };
+    let feats = [
+        "ws_left",
+        "ws_right",
+        "ws_top",
+        "ws_bottom",
+        "ti_left",
+        "ti_right",
+        "ti_top",
+        "ti_bottom",
+        "yaw_deg",
+    ];
+    let fi: Vec<usize> = feats.iter().map(|f| idx(f)).collect::<Result<_, _>>()?;
+    let (di, wi) = (idx("del_knm")?, idx("waked")?);
+    let mut d = Data {
+        x: vec![],
+        y: vec![],
+        waked: vec![],
+        rows: vec![],
+    };
+    for (n, line) in lines.enumerate().filter(|(_, l)| !l.trim().is_empty()) {
+        let v: Vec<&str> = line.split(',').collect();
+        let num = |i: usize| {
+            v.get(i).and_then(|s| s.parse::<f32>().ok()).ok_or(format!(
+                "{}: line {}: bad value in column {}",
+                path.display(),
+                n + 2,
+                cols[i]
+            ))
+        };
+        let mut x = [0.0f32; 9];
+        for (k, &i) in fi.iter().enumerate() {
+            x[k] = num(i)?;
+        }
+        d.x.push(x);
+        d.y.push(num(di)?);
+        d.waked.push(num(wi)? > 0.5);
+        d.rows.push(line.to_string());
+    }
+    if d.x.len() < 10 {
+        return Err(format!(
+            "{}: {} cases, need at least 10",
+            path.display(),
+            d.x.len()
+        ));
+    }
+    Ok((header, d))
+}
+
+fn r2(pred: &[f64], y: &[f64]) -> f64 {
+    let m = y.iter().sum::<f64>() / y.len() as f64;
+    let ss_res: f64 = pred.iter().zip(y).map(|(p, t)| (p - t).powi(2)).sum();
+    let ss_tot: f64 = y.iter().map(|t| (t - m).powi(2)).sum();
+    1.0 - ss_res / ss_tot
+}
+
+fn mare(pred: &[f64], y: &[f64]) -> f64 {
+    pred.iter()
+        .zip(y)
+        .map(|(p, t)| ((p - t) / t).abs())
+        .sum::<f64>()
+        / y.len() as f64
+}
+
+fn to_vec(t: &Tensor) -> Vec<f32> {
+    let t = t.to_kind(Kind::Float).contiguous().view([-1]);
+    let n = t.size()[0] as usize;
+    let mut v = vec![0.0f32; n];
+    t.copy_data(&mut v, n);
+    v
+}
+
+/// Fit, report, and write the blob to `out` and the held-out cases with predictions to
+/// `holdout_out`.
+pub fn fit(
+    data: &Path,
+    out: &Path,
+    holdout_out: Option<&Path>,
+    cfg: &FitConfig,
+) -> Result<FitReport, String> {
+    let (header, d) = read_csv(data)?;
+    tch::set_num_threads(1);
+    tch::manual_seed(cfg.seed as i64);
+    // Deterministic split.
+    let mut order: Vec<usize> = (0..d.x.len()).collect();
+    {
+        use rand::seq::SliceRandom;
+        use rand::SeedableRng;
+        order.shuffle(&mut rand_chacha::ChaCha8Rng::seed_from_u64(cfg.seed));
+    }
+    let n_hold = ((d.x.len() as f64 * cfg.holdout).round() as usize).clamp(1, d.x.len() - 1);
+    let (hold, train) = order.split_at(n_hold);
+    let mut mean = [0.0f64; 9];
+    let mut std = [0.0f64; 9];
+    for &i in train {
+        for k in 0..9 {
+            mean[k] += d.x[i][k] as f64 / train.len() as f64;
+        }
+    }
+    for &i in train {
+        for k in 0..9 {
+            std[k] += (d.x[i][k] as f64 - mean[k]).powi(2) / train.len() as f64;
+        }
+    }
+    std.iter_mut().for_each(|s| *s = s.sqrt().max(1e-6));
+    let y_mean = train.iter().map(|&i| d.y[i] as f64).sum::<f64>() / train.len() as f64;
+    let y_std = (train
+        .iter()
+        .map(|&i| (d.y[i] as f64 - y_mean).powi(2))
+        .sum::<f64>()
+        / train.len() as f64)
+        .sqrt()
+        .max(1e-6);
+    let xs = &d.x;
+    let tensor_x = |idx: &[usize]| {
+        let mut flat = Vec::with_capacity(idx.len() * 9);
+        for &i in idx {
+            for k in 0..9 {
+                flat.push(((xs[i][k] as f64 - mean[k]) / std[k]) as f32);
+            }
+        }
+        Tensor::from_slice(&flat).view([idx.len() as i64, 9])
+    };
+    let xt = tensor_x(train);
+    let yt = Tensor::from_slice(
+        &train
+            .iter()
+            .map(|&i| ((d.y[i] as f64 - y_mean) / y_std) as f32)
+            .collect::<Vec<_>>(),
+    )
+    .view([-1, 1]);
+
+    let vs = nn::VarStore::new(Device::Cpu);
+    let root = vs.root();
+    let l1 = nn::linear(&root / "l1", 9, cfg.hidden, Default::default());
+    let l2 = nn::linear(&root / "l2", cfg.hidden, cfg.hidden, Default::default());
+    let l3 = nn::linear(&root / "l3", cfg.hidden, 1, Default::default());
+    let net = |x: &Tensor| l3.forward(&l2.forward(&l1.forward(x).relu()).relu());
+    let mut opt = nn::Adam::default()
+        .build(&vs, cfg.lr)
+        .map_err(|e| e.to_string())?;
+    let pb = indicatif::ProgressBar::new(cfg.epochs as u64);
+    for epoch in 0..cfg.epochs {
+        let loss = (net(&xt) - &yt).square().mean(Kind::Float);
+        opt.backward_step(&loss);
+        if epoch % 100 == 0 {
+            pb.set_message(format!("loss {:.4}", loss.double_value(&[])));
+        }
+        pb.inc(1);
+    }
+    pb.finish_and_clear();
+
+    let predict = |idx: &[usize]| -> Vec<f64> {
+        let p = tch::no_grad(|| net(&tensor_x(idx)));
+        to_vec(&p)
+            .iter()
+            .map(|&v| v as f64 * y_std + y_mean)
+            .collect()
+    };
+    let truth = |idx: &[usize]| idx.iter().map(|&i| d.y[i] as f64).collect::<Vec<_>>();
+    let (ph, th) = (predict(hold), truth(hold));
+    let (ptr, ttr) = (predict(train), truth(train));
+    let mut by_group = Vec::new();
+    for (name, w) in [("free", false), ("waked", true)] {
+        let sel: Vec<usize> = hold.iter().copied().filter(|&i| d.waked[i] == w).collect();
+        if sel.len() >= 2 {
+            let (p, t) = (predict(&sel), truth(&sel));
+            by_group.push((name.to_string(), sel.len(), r2(&p, &t), mare(&p, &t)));
+        }
+    }
+
+    // Fold the standardisation into the first and last layers.
+    let (w1, b1) = (to_vec(&l1.ws), to_vec(l1.bs.as_ref().ok_or("no bias")?));
+    let h = cfg.hidden as usize;
+    let mut w1f = vec![0.0f32; h * 9];
+    let mut b1f = vec![0.0f32; h];
+    for o in 0..h {
+        let mut b = b1[o] as f64;
+        for k in 0..9 {
+            let w = w1[o * 9 + k] as f64 / std[k];
+            w1f[o * 9 + k] = w as f32;
+            b -= w * mean[k];
+        }
+        b1f[o] = b as f32;
+    }
+    let (w3, b3) = (to_vec(&l3.ws), to_vec(l3.bs.as_ref().ok_or("no bias")?));
+    let w3f: Vec<f32> = w3.iter().map(|&w| (w as f64 * y_std) as f32).collect();
+    let b3f = vec![(b3[0] as f64 * y_std + y_mean) as f32];
+    let layers = vec![
+        LayerSpec {
+            inputs: 9,
+            outputs: h,
+            activation: Activation::Relu,
+            weights: w1f,
+            bias: b1f,
+        },
+        LayerSpec {
+            inputs: h,
+            outputs: h,
+            activation: Activation::Relu,
+            weights: to_vec(&l2.ws),
+            bias: to_vec(l2.bs.as_ref().ok_or("no bias")?),
+        },
+        LayerSpec {
+            inputs: h,
+            outputs: 1,
+            activation: Activation::Identity,
+            weights: w3f,
+            bias: b3f,
+        },
+    ];
+    let provenance = Provenance {
+        source: 2,
+        config_hash: wakesteer_export::fnv1a64(format!("{cfg:?}").as_bytes()),
+        seed: cfg.seed,
+        train_steps: cfg.epochs as u64,
+        delta_max_pct: None,
+    };
+    let mut header_blob = paper_header(1, 1, provenance);
+    header_blob.input_dim = 9;
+    let spec = PolicySpec {
+        header: header_blob,
+        actors: vec![ActorSpec { turbine: 0, layers }],
+    };
+    let blob = build_blob(&spec).map_err(|e| e.to_string())?;
+    std::fs::write(out, &blob).map_err(|e| format!("{}: {e}", out.display()))?;
+
+    // The exported file, evaluated by sim in pure Rust, must reproduce tch.
+    let sur = wakesteer_sim::loads::surrogate::DelSurrogate::open(out)?;
+    let mut worst = 0.0f64;
+    let mut rows = format!("{header},pred_knm\n");
+    for (j, &i) in hold.iter().enumerate() {
+        let p = sur.predict(&d.x[i]);
+        worst = worst.max((p - ph[j]).abs() / ph[j].abs().max(1.0));
+        rows.push_str(&format!("{},{p:.3}\n", d.rows[i]));
+    }
+    if worst > 1e-3 {
+        return Err(format!(
+            "exported surrogate disagrees with tch by {worst:.2e} (relative)"
+        ));
+    }
+    if let Some(p) = holdout_out {
+        std::fs::write(p, rows).map_err(|e| format!("{}: {e}", p.display()))?;
+    }
+    Ok(FitReport {
+        n_train: train.len(),
+        n_holdout: hold.len(),
+        r2_holdout: r2(&ph, &th),
+        r2_train: r2(&ptr, &ttr),
+        by_group,
+        mare_holdout: mare(&ph, &th),
+    })
+}

@@ -5,7 +5,7 @@
 //! (a synthetic SCADA trace with faults, for replaying a policy on the firmware), and
 //! `surrogate fit` (the DEL surrogate, tch).
 
-mod surrogate;
+use wakesteer_trainer::surrogate;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;

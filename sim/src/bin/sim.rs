@@ -135,6 +135,24 @@ enum Command {
         #[arg(long, default_value = "loads.csv")]
         out: PathBuf,
     },
+    /// Simulate load cases and print one CSV row each (sector inputs and rainflow DEL).
+    LoadsCase {
+        /// Wind speeds, m/s.
+        #[arg(long, value_delimiter = ',', default_values_t = [10.0])]
+        ws: Vec<f64>,
+        /// Turbulence intensities.
+        #[arg(long, value_delimiter = ',', default_values_t = [0.06])]
+        ti: Vec<f64>,
+        /// Target yaw offsets, deg.
+        #[arg(long, value_delimiter = ',', allow_hyphen_values = true, default_values_t = [0.0])]
+        yaw: Vec<f64>,
+        /// Upstream turbine as spacing_d,offset_d,yaw_deg (free stream if absent).
+        #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+        upstream: Option<Vec<f64>>,
+        /// Base boxes to average over (seeds 1..).
+        #[arg(long, default_value_t = 2)]
+        boxes: usize,
+    },
     /// Write a box (given or generated from --ws/--ti/--seed) as HAWC2 binary files u.bin, v.bin, w.bin.
     Hawc2Export {
         #[command(flatten)]
@@ -453,6 +471,39 @@ fn run(cli: Cli) -> Result<(), String> {
             }
             std::fs::write(&out, text).map_err(|e| format!("{}: {e}", out.display()))?;
             println!("wrote {} ({cases} load cases)", out.display());
+            Ok(())
+        }
+        Command::LoadsCase {
+            ws,
+            ti,
+            yaw,
+            upstream,
+            boxes,
+        } => {
+            use wakesteer_sim::loads::cases::{simulate, BaseBoxes, LoadCase, CSV_HEADER};
+            let up = match upstream.as_deref() {
+                None => None,
+                Some([a, b, c]) => Some((*a, *b, *c)),
+                Some(_) => return Err("--upstream needs spacing_d,offset_d,yaw_deg".into()),
+            };
+            let base = BaseBoxes::generate(boxes, 1);
+            println!("{CSV_HEADER}");
+            for &w in &ws {
+                for &t in &ti {
+                    for &y in &yaw {
+                        for b in 0..boxes as u64 {
+                            let case = LoadCase {
+                                ws_ms: w,
+                                ti: t,
+                                yaw_deg: y,
+                                upstream: up,
+                                box_seed: b,
+                            };
+                            println!("{}", simulate(&case, &base).csv_row());
+                        }
+                    }
+                }
+            }
             Ok(())
         }
         Command::Hawc2Export { inflow, out } => {

@@ -1,0 +1,283 @@
+//! Training configuration (TOML). Every section and key has the paper's value as default;
+//! unknown keys are rejected by name (`deny_unknown_fields`), so a typo never silently falls
+//! back to a default.
+
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// How an action in [-1, 1] becomes a yaw command.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ActionMode {
+    /// Setpoint in [-yaw_limit, yaw_limit] that the actuator approaches at the rate limit.
+    Setpoint,
+    /// Change of the setpoint by action x rate x interval.
+    YawChange,
+}
+
+/// The DEL-increase limit: a number of percent points or `"none"`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum DeltaMax {
+    /// Percent points.
+    Pct(f64),
+    /// The string "none": unconstrained.
+    Named(DeltaMaxName),
+}
+
+/// `"none"`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DeltaMaxName {
+    /// Unconstrained.
+    None,
+}
+
+impl DeltaMax {
+    /// The limit in percent points, `None` if unconstrained.
+    pub fn pct(&self) -> Option<f64> {
+        match self {
+            DeltaMax::Pct(p) => Some(*p),
+            DeltaMax::Named(_) => None,
+        }
+    }
+
+    /// Parse a CLI value: a number or "none".
+    pub fn parse(s: &str) -> Result<Self, String> {
+        if s.eq_ignore_ascii_case("none") {
+            Ok(DeltaMax::Named(DeltaMaxName::None))
+        } else {
+            s.parse::<f64>()
+                .map(DeltaMax::Pct)
+                .map_err(|_| format!("--delta-max: '{s}' is neither a number nor 'none'"))
+        }
+    }
+}
+
+/// The environment.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EnvConfig {
+    /// Turbines inline along the wind.
+    pub n_turbines: usize,
+    /// Spacing, rotor diameters.
+    pub spacing_d: f64,
+    /// Mean wind speed, m/s.
+    pub ws_ms: f64,
+    /// Turbulence intensity.
+    pub ti: f64,
+    /// Control interval, s.
+    pub control_interval_s: f64,
+    /// Simulator step, s.
+    pub sim_dt_s: f64,
+    /// Yaw range +-, deg.
+    pub yaw_limit_deg: f64,
+    /// Yaw rate, deg/s.
+    pub yaw_rate_deg_s: f64,
+    /// Action mode.
+    pub action_mode: ActionMode,
+    /// Sliding-mean window of the observation, control steps.
+    pub window_len: usize,
+    /// DEL-increase limit.
+    pub delta_max: DeltaMax,
+    /// DEL surrogate file.
+    pub surrogate: String,
+    /// Parallel environments.
+    pub n_env: usize,
+    /// Mann boxes in the pool.
+    pub box_pool: usize,
+    /// First seed of the pool.
+    pub box_seed: u64,
+    /// Box grid nx, ny, nz.
+    pub box_grid: [usize; 3],
+    /// Box spacing dx, dy, dz, m.
+    pub box_spacing_m: [f64; 3],
+    /// Box cache folder.
+    pub box_cache: String,
+    /// Reset all yaw offsets to 0 every this many control steps of each environment.
+    pub reset_interval: usize,
+    /// Control steps simulated before an episode's first observation (wakes established).
+    pub warmup_steps: usize,
+}
+
+impl Default for EnvConfig {
+    fn default() -> Self {
+        EnvConfig {
+            n_turbines: 3,
+            spacing_d: 6.0,
+            ws_ms: 10.0,
+            ti: 0.05,
+            control_interval_s: 10.0,
+            sim_dt_s: 1.0,
+            yaw_limit_deg: 30.0,
+            yaw_rate_deg_s: 0.25,
+            action_mode: ActionMode::Setpoint,
+            window_len: 30,
+            delta_max: DeltaMax::Pct(20.0),
+            surrogate: "sim/data/del_surrogate.bin".into(),
+            n_env: 15,
+            box_pool: 60,
+            box_seed: 1,
+            box_grid: [4096, 64, 64],
+            box_spacing_m: [12276.0 / 4096.0, 4.0, 4.0],
+            box_cache: "boxes".into(),
+            reset_interval: 1000,
+            warmup_steps: 30,
+        }
+    }
+}
+
+/// SAC hyper-parameters (CleanRL `sac_continuous_action` defaults).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SacConfig {
+    /// Hidden width of actor and critics.
+    pub hidden: i64,
+    /// Discount.
+    pub gamma: f64,
+    /// Target smoothing.
+    pub tau: f64,
+    /// Minibatch.
+    pub batch_size: usize,
+    /// Replay buffer capacity (transitions per agent).
+    pub buffer_size: usize,
+    /// Environment steps (summed over environments) before learning starts.
+    pub learning_starts: usize,
+    /// Actor learning rate.
+    pub policy_lr: f64,
+    /// Critic learning rate.
+    pub q_lr: f64,
+    /// Entropy-coefficient learning rate.
+    pub alpha_lr: f64,
+    /// Actor updated every this many critic updates (and then this many times).
+    pub policy_frequency: usize,
+    /// Target networks updated every this many critic updates.
+    pub target_network_frequency: usize,
+    /// Tune the entropy coefficient toward target -|A|.
+    pub autotune: bool,
+    /// Entropy coefficient when not tuned (and its start value).
+    pub alpha: f64,
+}
+
+impl Default for SacConfig {
+    fn default() -> Self {
+        SacConfig {
+            hidden: 256,
+            gamma: 0.99,
+            tau: 0.005,
+            batch_size: 256,
+            buffer_size: 1_000_000,
+            learning_starts: 5000,
+            policy_lr: 3e-4,
+            q_lr: 1e-3,
+            alpha_lr: 1e-3,
+            policy_frequency: 2,
+            target_network_frequency: 1,
+            autotune: true,
+            alpha: 0.2,
+        }
+    }
+}
+
+/// Run length and bookkeeping.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TrainConfig {
+    /// Cumulative environment steps (summed over the parallel environments).
+    pub total_steps: usize,
+    /// Seed.
+    pub seed: u64,
+    /// Intra-op threads of libtorch.
+    pub torch_threads: i32,
+    /// Gradient steps per vector-environment step (one per environment step by default).
+    pub updates_per_step: usize,
+}
+
+impl Default for TrainConfig {
+    fn default() -> Self {
+        TrainConfig {
+            total_steps: 150_000,
+            seed: 1,
+            torch_threads: 1,
+            updates_per_step: 1,
+        }
+    }
+}
+
+/// The whole file.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Config {
+    /// Environment.
+    pub env: EnvConfig,
+    /// SAC.
+    pub sac: SacConfig,
+    /// Run.
+    pub train: TrainConfig,
+}
+
+impl Config {
+    /// Parse TOML text; unknown keys are errors that name the key.
+    pub fn from_toml(text: &str) -> Result<Self, String> {
+        let c: Config = toml::from_str(text).map_err(|e| format!("config: {e}"))?;
+        c.validate()?;
+        Ok(c)
+    }
+
+    /// Read a TOML file.
+    pub fn load(path: &Path) -> Result<(Self, String), String> {
+        let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        Ok((
+            Self::from_toml(&text).map_err(|e| format!("{}: {e}", path.display()))?,
+            text,
+        ))
+    }
+
+    /// Ranges a run cannot work with.
+    pub fn validate(&self) -> Result<(), String> {
+        let e = &self.env;
+        let ratio = e.control_interval_s / e.sim_dt_s;
+        if !(e.sim_dt_s > 0.0) || (ratio - ratio.round()).abs() > 1e-9 || ratio < 1.0 {
+            return Err(
+                "config: env.control_interval_s must be a whole multiple of env.sim_dt_s".into(),
+            );
+        }
+        if e.n_turbines == 0 || e.n_turbines > 16 || e.n_env == 0 || e.box_pool == 0 {
+            return Err("config: need 1..=16 turbines, n_env >= 1 and box_pool >= 1".into());
+        }
+        if e.window_len == 0 || e.window_len > wakesteer_export::runtime::MAX_WINDOW {
+            return Err(format!(
+                "config: env.window_len must be 1..={}",
+                wakesteer_export::runtime::MAX_WINDOW
+            ));
+        }
+        if self.sac.batch_size == 0 || self.sac.buffer_size < self.sac.batch_size {
+            return Err("config: sac.buffer_size must be >= sac.batch_size >= 1".into());
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_the_paper_and_unknown_keys_are_rejected_by_name() {
+        let c = Config::from_toml("").unwrap();
+        assert_eq!(c.env.n_env, 15);
+        assert_eq!(c.env.yaw_rate_deg_s, 0.25);
+        assert_eq!(c.sac.batch_size, 256);
+        let c =
+            Config::from_toml("[env]\ndelta_max = \"none\"\n[train]\ntotal_steps = 10").unwrap();
+        assert_eq!(c.env.delta_max.pct(), None);
+        assert_eq!(c.train.total_steps, 10);
+        let e = Config::from_toml("[env]\nyaw_rte_deg_s = 0.5").unwrap_err();
+        assert!(e.contains("yaw_rte_deg_s"), "{e}");
+        let e = Config::from_toml("[sacc]\ngamma = 0.9").unwrap_err();
+        assert!(e.contains("sacc"), "{e}");
+        assert!(Config::from_toml("[env]\ncontrol_interval_s = 2.5").is_err());
+        assert_eq!(DeltaMax::parse("10").unwrap().pct(), Some(10.0));
+        assert!(DeltaMax::parse("ten").is_err());
+    }
+}

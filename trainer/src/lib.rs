@@ -4,4 +4,5 @@
 pub mod config;
 pub mod env;
 pub mod reward;
+pub mod sac;
 pub mod surrogate;

@@ -1,0 +1,347 @@
+//! Soft Actor-Critic for one agent, after CleanRL's `sac_continuous_action.py`: the whole
+//! update reads top to bottom in [`Sac::update`]. I-SAC is one of these per turbine.
+//!
+//! Actor: obs -> 256 -> 256 (ReLU) -> mean, log-std (tanh-squashed into [-5, 2]); actions
+//! tanh(N(mean, std)) in [-1, 1]. Two Q networks (obs, action) -> 256 -> 256 -> 1 with
+//! Polyak-averaged targets; entropy coefficient tuned toward target entropy -|A|.
+
+use crate::config::SacConfig;
+use tch::nn::{self, Module, OptimizerConfig};
+use tch::{Kind, Tensor};
+
+const LOG_STD_MIN: f64 = -5.0;
+const LOG_STD_MAX: f64 = 2.0;
+
+fn mlp(p: nn::Path, inputs: i64, hidden: i64, outputs: i64) -> nn::Sequential {
+    nn::seq()
+        .add(nn::linear(&p / "fc1", inputs, hidden, Default::default()))
+        .add_fn(|x| x.relu())
+        .add(nn::linear(&p / "fc2", hidden, hidden, Default::default()))
+        .add_fn(|x| x.relu())
+        .add(nn::linear(&p / "fc3", hidden, outputs, Default::default()))
+}
+
+/// The actor's layers (kept separately so the mean head can be exported).
+pub struct Actor {
+    /// First hidden layer.
+    pub fc1: nn::Linear,
+    /// Second hidden layer.
+    pub fc2: nn::Linear,
+    /// Mean head.
+    pub fc_mean: nn::Linear,
+    /// Log-std head.
+    pub fc_logstd: nn::Linear,
+}
+
+impl Actor {
+    fn new(p: &nn::Path, obs_dim: i64, hidden: i64) -> Self {
+        Actor {
+            fc1: nn::linear(p / "fc1", obs_dim, hidden, Default::default()),
+            fc2: nn::linear(p / "fc2", hidden, hidden, Default::default()),
+            fc_mean: nn::linear(p / "fc_mean", hidden, 1, Default::default()),
+            fc_logstd: nn::linear(p / "fc_logstd", hidden, 1, Default::default()),
+        }
+    }
+
+    fn trunk(&self, obs: &Tensor) -> Tensor {
+        self.fc2.forward(&self.fc1.forward(obs).relu()).relu()
+    }
+
+    /// (mean, log_std) of the pre-squash Gaussian.
+    pub fn dist(&self, obs: &Tensor) -> (Tensor, Tensor) {
+        let h = self.trunk(obs);
+        let log_std = self.fc_logstd.forward(&h).tanh();
+        let log_std = LOG_STD_MIN + 0.5 * (LOG_STD_MAX - LOG_STD_MIN) * (log_std + 1.0);
+        (self.fc_mean.forward(&h), log_std)
+    }
+
+    /// A sampled action, its log-probability, and the deterministic action tanh(mean).
+    pub fn sample(&self, obs: &Tensor) -> (Tensor, Tensor, Tensor) {
+        let (mean, log_std) = self.dist(obs);
+        let std = log_std.exp();
+        let x = &mean + &std * mean.randn_like();
+        let y = x.tanh();
+        let log_prob = -((&x - &mean) / &std).square() * 0.5
+            - &log_std
+            - 0.5 * (2.0 * std::f64::consts::PI).ln();
+        let one_minus: Tensor = y.square().neg() + (1.0 + 1e-6);
+        let squash = one_minus.log();
+        let log_prob = (log_prob - squash).sum_dim_intlist([1i64].as_slice(), true, Kind::Float);
+        (y, log_prob, mean.tanh())
+    }
+}
+
+/// One SAC learner.
+pub struct Sac {
+    cfg: SacConfig,
+    /// Actor parameters.
+    pub actor_vs: nn::VarStore,
+    /// The actor.
+    pub actor: Actor,
+    q_vs: nn::VarStore,
+    q1: nn::Sequential,
+    q2: nn::Sequential,
+    target_vs: nn::VarStore,
+    q1_target: nn::Sequential,
+    q2_target: nn::Sequential,
+    log_alpha: Tensor,
+    actor_opt: nn::Optimizer,
+    q_opt: nn::Optimizer,
+    alpha_opt: Option<nn::Optimizer>,
+    alpha_vs: nn::VarStore,
+    target_entropy: f64,
+    updates: usize,
+}
+
+/// Losses of one update, for the metrics file.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Losses {
+    /// Mean of the two critics' MSE.
+    pub q_loss: f64,
+    /// Actor loss (last policy update).
+    pub actor_loss: f64,
+    /// Entropy coefficient.
+    pub alpha: f64,
+}
+
+/// A minibatch as tensors: obs [B, 6], actions [B, 1], rewards [B, 1], next obs, dones [B, 1].
+pub struct Batch {
+    /// Observations.
+    pub obs: Tensor,
+    /// Actions.
+    pub actions: Tensor,
+    /// Rewards.
+    pub rewards: Tensor,
+    /// Next observations.
+    pub next_obs: Tensor,
+    /// 1 for terminal transitions (never for truncations).
+    pub dones: Tensor,
+}
+
+impl Sac {
+    /// A learner for `obs_dim` observations and one action.
+    pub fn new(cfg: &SacConfig, obs_dim: i64) -> Result<Self, String> {
+        let dev = tch::Device::Cpu;
+        let actor_vs = nn::VarStore::new(dev);
+        let actor = Actor::new(&actor_vs.root(), obs_dim, cfg.hidden);
+        let q_vs = nn::VarStore::new(dev);
+        let q1 = mlp(q_vs.root() / "q1", obs_dim + 1, cfg.hidden, 1);
+        let q2 = mlp(q_vs.root() / "q2", obs_dim + 1, cfg.hidden, 1);
+        let mut target_vs = nn::VarStore::new(dev);
+        let q1_target = mlp(target_vs.root() / "q1", obs_dim + 1, cfg.hidden, 1);
+        let q2_target = mlp(target_vs.root() / "q2", obs_dim + 1, cfg.hidden, 1);
+        target_vs.copy(&q_vs).map_err(|e| e.to_string())?;
+        let alpha_vs = nn::VarStore::new(dev);
+        let log_alpha = alpha_vs
+            .root()
+            .var("log_alpha", &[1], nn::Init::Const(cfg.alpha.ln()));
+        let actor_opt = nn::Adam::default()
+            .build(&actor_vs, cfg.policy_lr)
+            .map_err(|e| e.to_string())?;
+        let q_opt = nn::Adam::default()
+            .build(&q_vs, cfg.q_lr)
+            .map_err(|e| e.to_string())?;
+        let alpha_opt = if cfg.autotune {
+            Some(
+                nn::Adam::default()
+                    .build(&alpha_vs, cfg.alpha_lr)
+                    .map_err(|e| e.to_string())?,
+            )
+        } else {
+            None
+        };
+        Ok(Sac {
+            cfg: cfg.clone(),
+            actor_vs,
+            actor,
+            q_vs,
+            q1,
+            q2,
+            target_vs,
+            q1_target,
+            q2_target,
+            log_alpha,
+            actor_opt,
+            q_opt,
+            alpha_opt,
+            alpha_vs,
+            target_entropy: -1.0,
+            updates: 0,
+        })
+    }
+
+    fn q(net: &nn::Sequential, obs: &Tensor, act: &Tensor) -> Tensor {
+        net.forward(&Tensor::cat(&[obs, act], 1))
+    }
+
+    /// Current entropy coefficient.
+    pub fn alpha(&self) -> f64 {
+        self.log_alpha.exp().double_value(&[0])
+    }
+
+    /// Stochastic actions for a batch of observations [N, 6] -> [N] in [-1, 1].
+    pub fn act(&self, obs: &Tensor) -> Vec<f32> {
+        let a = tch::no_grad(|| self.actor.sample(obs).0);
+        let a = a.view([-1]);
+        let n = a.size()[0] as usize;
+        let mut v = vec![0f32; n];
+        a.copy_data(&mut v, n);
+        v
+    }
+
+    /// One gradient step of the critics, and of actor and alpha every `policy_frequency`.
+    pub fn update(&mut self, b: &Batch) -> Losses {
+        let alpha = self.log_alpha.exp().detach();
+        // Critic target: r + gamma (1 - done) (min Q_target(s', a') - alpha log pi(a'|s')).
+        let next_q = tch::no_grad(|| {
+            let (next_a, next_logp, _) = self.actor.sample(&b.next_obs);
+            let q1t = Self::q(&self.q1_target, &b.next_obs, &next_a);
+            let q2t = Self::q(&self.q2_target, &b.next_obs, &next_a);
+            let min_q = q1t.minimum(&q2t) - &alpha * next_logp;
+            &b.rewards + (1.0 - &b.dones) * self.cfg.gamma * min_q
+        });
+        let q1 = Self::q(&self.q1, &b.obs, &b.actions);
+        let q2 = Self::q(&self.q2, &b.obs, &b.actions);
+        let q_loss =
+            (&q1 - &next_q).square().mean(Kind::Float) + (&q2 - &next_q).square().mean(Kind::Float);
+        self.q_opt.backward_step(&q_loss);
+        let mut losses = Losses {
+            q_loss: q_loss.double_value(&[]) / 2.0,
+            actor_loss: 0.0,
+            alpha: self.alpha(),
+        };
+
+        // Delayed policy update, `policy_frequency` times to compensate (CleanRL, TD3 style).
+        if self.updates % self.cfg.policy_frequency.max(1) == 0 {
+            for _ in 0..self.cfg.policy_frequency.max(1) {
+                let (pi, logp, _) = self.actor.sample(&b.obs);
+                let min_q = Self::q(&self.q1, &b.obs, &pi).minimum(&Self::q(&self.q2, &b.obs, &pi));
+                let alpha = self.log_alpha.exp().detach();
+                let actor_loss = (&alpha * &logp - min_q).mean(Kind::Float);
+                self.actor_opt.backward_step(&actor_loss);
+                losses.actor_loss = actor_loss.double_value(&[]);
+                if let Some(opt) = self.alpha_opt.as_mut() {
+                    let logp = tch::no_grad(|| self.actor.sample(&b.obs).1);
+                    let alpha_loss =
+                        (-self.log_alpha.exp() * (logp + self.target_entropy)).mean(Kind::Float);
+                    opt.backward_step(&alpha_loss);
+                }
+            }
+            losses.alpha = self.alpha();
+        }
+        // Polyak-averaged targets.
+        if self.updates % self.cfg.target_network_frequency.max(1) == 0 {
+            let tau = self.cfg.tau;
+            tch::no_grad(|| {
+                let src = self.q_vs.variables();
+                for (name, mut t) in self.target_vs.variables() {
+                    let s = &src[&name];
+                    t.copy_(&(s * tau + &t * (1.0 - tau)));
+                }
+            });
+        }
+        self.updates += 1;
+        let _ = &self.alpha_vs;
+        losses
+    }
+
+    /// The deterministic actor as plain weight arrays (fc1, fc2, mean head with tanh).
+    pub fn export_layers(&self) -> Vec<wakesteer_export::LayerSpec> {
+        use wakesteer_export::{Activation, LayerSpec};
+        let to_vec = |t: &Tensor| {
+            let t = t.contiguous().view([-1]);
+            let n = t.size()[0] as usize;
+            let mut v = vec![0f32; n];
+            t.copy_data(&mut v, n);
+            v
+        };
+        let layer = |l: &nn::Linear, act: Activation| {
+            let s = l.ws.size();
+            LayerSpec {
+                inputs: s[1] as usize,
+                outputs: s[0] as usize,
+                activation: act,
+                weights: to_vec(&l.ws),
+                bias: to_vec(l.bs.as_ref().expect("bias")),
+            }
+        };
+        vec![
+            layer(&self.actor.fc1, Activation::Relu),
+            layer(&self.actor.fc2, Activation::Relu),
+            layer(&self.actor.fc_mean, Activation::Tanh),
+        ]
+    }
+}
+
+/// Per-agent replay buffer (ring), sampled with a seeded RNG.
+pub struct ReplayBuffer {
+    cap: usize,
+    obs_dim: usize,
+    len: usize,
+    head: usize,
+    obs: Vec<f32>,
+    next_obs: Vec<f32>,
+    actions: Vec<f32>,
+    rewards: Vec<f32>,
+    dones: Vec<f32>,
+}
+
+impl ReplayBuffer {
+    /// Capacity `cap` transitions.
+    pub fn new(cap: usize, obs_dim: usize) -> Self {
+        ReplayBuffer {
+            cap,
+            obs_dim,
+            len: 0,
+            head: 0,
+            obs: vec![0.0; cap * obs_dim],
+            next_obs: vec![0.0; cap * obs_dim],
+            actions: vec![0.0; cap],
+            rewards: vec![0.0; cap],
+            dones: vec![0.0; cap],
+        }
+    }
+
+    /// Stored transitions.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// True when empty.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// Add one transition.
+    pub fn push(&mut self, obs: &[f32], action: f32, reward: f32, next_obs: &[f32], done: bool) {
+        let d = self.obs_dim;
+        let h = self.head;
+        self.obs[h * d..(h + 1) * d].copy_from_slice(&obs[..d]);
+        self.next_obs[h * d..(h + 1) * d].copy_from_slice(&next_obs[..d]);
+        self.actions[h] = action;
+        self.rewards[h] = reward;
+        self.dones[h] = if done { 1.0 } else { 0.0 };
+        self.head = (self.head + 1) % self.cap;
+        self.len = (self.len + 1).min(self.cap);
+    }
+
+    /// A uniform minibatch.
+    pub fn sample(&self, n: usize, rng: &mut impl rand::Rng) -> Batch {
+        let d = self.obs_dim;
+        let idx: Vec<usize> = (0..n).map(|_| rng.gen_range(0..self.len)).collect();
+        let gather = |src: &[f32], w: usize| {
+            let mut v = Vec::with_capacity(n * w);
+            for &i in &idx {
+                v.extend_from_slice(&src[i * w..(i + 1) * w]);
+            }
+            Tensor::from_slice(&v).view([n as i64, w as i64])
+        };
+        Batch {
+            obs: gather(&self.obs, d),
+            actions: gather(&self.actions, 1),
+            rewards: gather(&self.rewards, 1),
+            next_obs: gather(&self.next_obs, d),
+            dones: gather(&self.dones, 1),
+        }
+    }
+}

@@ -1,6 +1,9 @@
 #!/usr/bin/env bash
-# The main job on a small default: make a policy blob, run the Cortex-M4F firmware on it
-# under QEMU over a 2,400-sample SCADA trace, and show the commands it produced.
+# The main job on a small default: train a short I-SAC policy (configs/quick.toml, about
+# 5 minutes), evaluate it through the runtime against the greedy baseline on an unseen box,
+# export policy.bin, and run the Cortex-M4F firmware on it under QEMU over a 2,400-sample
+# SCADA trace with faults, showing the commands it produced.
+# DEMO_SYNTHETIC=1 skips training and uses seeded random actors of the paper's size.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
@@ -8,7 +11,13 @@ source scripts/libtorch-env.sh
 out=${OUT:-out}
 mkdir -p "$out"
 trainer="cargo run -q --release -p wakesteer-trainer --"
-$trainer export --synthetic --seed 1 --out "$out/policy.bin"
+if [ "${DEMO_SYNTHETIC:-0}" = 1 ]; then
+  $trainer export --synthetic --seed 1 --out "$out/policy.bin"
+else
+  $trainer train --config configs/quick.toml --out runs/quick-demo
+  $trainer eval --run runs/quick-demo --duration 3000
+  $trainer export --run runs/quick-demo --out "$out/policy.bin"
+fi
 $trainer scada-trace --seed 7 --samples 2400 --out "$out/trace.bin"
 (cd firmware-example && WAKESTEER_POLICY="$root/$out/policy.bin" WAKESTEER_TRACE="$root/$out/trace.bin" \
   cargo build -q --release --bin firmware)

@@ -196,7 +196,13 @@ impl FarmEnv {
         let setpoints: Vec<f64> = (0..self.cfg.n_turbines)
             .map(|i| self.setpoint(i, actions.get(i).copied().unwrap_or(0.0)))
             .collect();
-        self.agents.set_yaw_setpoints(&setpoints);
+        self.step_setpoints(&setpoints)
+    }
+
+    /// One control interval with yaw-offset setpoints (deg) for the agents' farm (evaluation
+    /// through the runtime, which produces setpoints itself).
+    pub fn step_setpoints(&mut self, setpoints: &[f64]) -> StepResult {
+        self.agents.set_yaw_setpoints(setpoints);
         let sub = (self.cfg.control_interval_s / self.cfg.sim_dt_s).round() as usize;
         let (mut pa, mut pb) = (0.0, 0.0);
         for _ in 0..sub {

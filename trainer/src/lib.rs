@@ -3,6 +3,8 @@
 
 pub mod config;
 pub mod env;
+pub mod eval;
 pub mod reward;
 pub mod sac;
 pub mod surrogate;
+pub mod train;

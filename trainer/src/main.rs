@@ -1,11 +1,12 @@
 //! `trainer`: wakesteer's command line for policies.
 //!
-//! Subcommands now: `export` (synthetic actors; trained runs come with the trainer issue),
+//! Subcommands: `train`, `eval` (through the runtime), `export` (a trained run or synthetic actors),
 //! `inspect` (validate a blob with the runtime's parser and summarise it), `scada-trace`
 //! (a synthetic SCADA trace with faults, for replaying a policy on the firmware), and
 //! `surrogate fit` (the DEL surrogate, tch).
 
-use wakesteer_trainer::surrogate;
+use wakesteer_trainer::config::{Config, DeltaMax};
+use wakesteer_trainer::{eval, surrogate, train};
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -25,11 +26,47 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Train I-SAC agents (one per turbine) in the simulated farm.
+    Train {
+        /// TOML config (configs/paper.toml, configs/quick.toml).
+        #[arg(long)]
+        config: PathBuf,
+        /// DEL-increase limit in percent points, or "none" (overrides the config).
+        #[arg(long)]
+        delta_max: Option<String>,
+        /// Seed (overrides the config).
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Run folder (default runs/<config name>-s<seed>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Evaluate a trained run through the runtime against the greedy baseline on an unseen box.
+    Eval {
+        /// Run folder (default: the latest in runs/).
+        #[arg(long)]
+        run: Option<PathBuf>,
+        /// A wakesteer box file to evaluate on.
+        #[arg(long = "box")]
+        box_file: Option<PathBuf>,
+        /// Seed of a generated evaluation box (default 1000: outside the training pool).
+        #[arg(long, default_value_t = 1000)]
+        box_seed: u64,
+        /// Simulated time, s.
+        #[arg(long, default_value_t = 3000.0)]
+        duration: f64,
+        /// Start of the analysis region, s.
+        #[arg(long, default_value_t = 1000.0)]
+        analysis_from: f64,
+    },
     /// Write a policy blob for the runtime.
     Export {
         /// Seeded random actors of the paper's size (6-256-256-1) instead of a trained run.
         #[arg(long)]
         synthetic: bool,
+        /// Run folder to export (default: the latest in runs/).
+        #[arg(long)]
+        run: Option<PathBuf>,
         /// Seed of the synthetic weights.
         #[arg(long, default_value_t = 1)]
         seed: u64,
@@ -88,13 +125,108 @@ enum SurrogateCommand {
 
 fn run(cli: Cli) -> Result<(), String> {
     match cli.command {
+        Command::Train {
+            config,
+            delta_max,
+            seed,
+            out,
+        } => {
+            let (mut cfg, _) = Config::load(&config)?;
+            if let Some(d) = delta_max {
+                cfg.env.delta_max = DeltaMax::parse(&d)?;
+            }
+            if let Some(s) = seed {
+                cfg.train.seed = s;
+            }
+            let name = config.file_stem().and_then(|s| s.to_str()).unwrap_or("run");
+            let out =
+                out.unwrap_or_else(|| PathBuf::from(format!("runs/{name}-s{}", cfg.train.seed)));
+            let text = toml::to_string(&cfg).map_err(|e| e.to_string())?;
+            let text = format!("# resolved from {}\n{text}", config.display());
+            let t0 = std::time::Instant::now();
+            let policy = train::train(&cfg, &text, &out)?;
+            println!(
+                "trained {} environment steps in {:.0} s; wrote {} and {}",
+                cfg.train.total_steps,
+                t0.elapsed().as_secs_f64(),
+                out.join("metrics.csv").display(),
+                policy.display()
+            );
+            Ok(())
+        }
+        Command::Eval {
+            run,
+            box_file,
+            box_seed,
+            duration,
+            analysis_from,
+        } => {
+            let run = resolve_run(run)?;
+            let (cfg, _) = Config::load(&run.join("config.toml"))?;
+            let turb = match box_file {
+                Some(p) => wakesteer_sim::TurbulenceBox::open(&p, true)
+                    .map_err(|e| e.to_string())?
+                    .shared(),
+                None => train::pool_box(&cfg, box_seed)?,
+            };
+            let out = run.join(format!("eval-box{box_seed}"));
+            let s = eval::evaluate(
+                &cfg,
+                &run.join("policy.bin"),
+                turb,
+                duration,
+                analysis_from,
+                &out,
+            )?;
+            println!("evaluation of {} on an unseen box ({duration} s, analysis from {analysis_from} s), through runtime-nostd:", run.display());
+            println!(
+                "  mean farm power gain over the greedy baseline: {:+.2} %",
+                100.0 * s.power_gain
+            );
+            for (i, (d, y)) in s.del_change.iter().zip(&s.mean_yaw_deg).enumerate() {
+                println!(
+                    "  turbine {i}: mean yaw {y:+.1} deg, DEL change {:+.1} %",
+                    100.0 * d
+                );
+            }
+            let lim = cfg
+                .env
+                .delta_max
+                .pct()
+                .map_or("none".into(), |d| format!("{d} %"));
+            println!(
+                "  max-to-max DEL increase: mean {:+.1} points; within Delta_max ({lim}): {:.0} % of the analysis region",
+                s.delta_pct_mean,
+                100.0 * s.within_limit
+            );
+            println!(
+                "  wrote {} and {}",
+                out.join("timeseries.csv").display(),
+                out.join("eval.png").display()
+            );
+            Ok(())
+        }
         Command::Export {
             synthetic: is_synthetic,
+            run,
             seed,
             out,
         } => {
             if !is_synthetic {
-                return Err("no trained run to export yet: pass --synthetic (training arrives with the trainer issue)".into());
+                let run = resolve_run(run)?;
+                let bytes = AlignedBytes::read(run.join("policy.bin"))
+                    .map_err(|e| format!("{}: {e}", run.display()))?;
+                let policy = Policy::from_bytes(bytes.as_bytes())
+                    .map_err(|e| format!("{}: {e}", run.display()))?;
+                std::fs::write(&out, bytes.as_bytes())
+                    .map_err(|e| format!("cannot write {}: {e}", out.display()))?;
+                print!(
+                    "wrote {} from {}\n{}",
+                    out.display(),
+                    run.display(),
+                    summary(&policy, bytes.as_bytes().len())
+                );
+                return Ok(());
             }
             let spec = synthetic::paper_synthetic_policy(seed);
             let blob = build_blob(&spec).map_err(|e| e.to_string())?;
@@ -173,6 +305,21 @@ fn run(cli: Cli) -> Result<(), String> {
             Ok(())
         }
     }
+}
+
+/// The given run folder, or the most recently modified one under runs/.
+fn resolve_run(run: Option<PathBuf>) -> Result<PathBuf, String> {
+    if let Some(r) = run {
+        return Ok(r);
+    }
+    let entries =
+        std::fs::read_dir("runs").map_err(|_| "no --run given and no runs/ folder".to_string())?;
+    entries
+        .filter_map(|e| e.ok())
+        .filter(|e| e.path().join("policy.bin").exists())
+        .max_by_key(|e| e.metadata().and_then(|m| m.modified()).ok())
+        .map(|e| e.path())
+        .ok_or_else(|| "no finished run under runs/".into())
 }
 
 fn main() -> ExitCode {

@@ -59,6 +59,16 @@ enum Command {
         #[arg(long, default_value_t = 1000.0)]
         analysis_from: f64,
     },
+    /// Training throughput with updates for a config (paper: 3 agents x 15 envs) and the
+    /// projected wall time of its full run.
+    Bench {
+        /// TOML config.
+        #[arg(long, default_value = "configs/paper.toml")]
+        config: PathBuf,
+        /// Environment steps timed after learning starts.
+        #[arg(long, default_value_t = 3000)]
+        steps: usize,
+    },
     /// Write a policy blob for the runtime.
     Export {
         /// Seeded random actors of the paper's size (6-256-256-1) instead of a trained run.
@@ -151,6 +161,32 @@ fn run(cli: Cli) -> Result<(), String> {
                 t0.elapsed().as_secs_f64(),
                 out.join("metrics.csv").display(),
                 policy.display()
+            );
+            Ok(())
+        }
+        Command::Bench { config, steps } => {
+            let (mut cfg, _) = Config::load(&config)?;
+            let full = cfg.train.total_steps;
+            // Learning starts after one batch's worth of steps, so the timed part has updates;
+            // two boxes stand in for the pool (throughput does not depend on which box).
+            cfg.sac.learning_starts = cfg.sac.batch_size.max(cfg.env.n_env);
+            cfg.env.box_pool = cfg.env.box_pool.min(2);
+            let out = std::env::temp_dir().join(format!("wakesteer-bench-{}", std::process::id()));
+            let (_, (secs, timed)) =
+                train::train_steps(&cfg, "bench", &out, cfg.sac.learning_starts + steps)?;
+            let _ = std::fs::remove_dir_all(&out);
+            let sps = timed as f64 / secs;
+            println!(
+                "trainer bench ({}: {} agents x {} envs, batch {}, {} update(s) per vector step): {sps:.1} environment steps/s with updates",
+                config.display(),
+                cfg.env.n_turbines,
+                cfg.env.n_env,
+                cfg.sac.batch_size,
+                cfg.train.updates_per_step
+            );
+            println!(
+                "  projected wall time of the full run ({full} steps): {:.1} min",
+                full as f64 / sps / 60.0
             );
             Ok(())
         }

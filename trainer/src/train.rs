@@ -82,6 +82,17 @@ fn write_policy(
 
 /// Train; writes `metrics.csv`, `config.toml` and `policy.bin` into `out`.
 pub fn train(cfg: &Config, config_text: &str, out: &Path) -> Result<PathBuf, String> {
+    train_steps(cfg, config_text, out, cfg.train.total_steps).map(|(p, _)| p)
+}
+
+/// Train for `total_steps` environment steps; also returns the wall time of the vector steps
+/// after learning started (s) and how many environment steps they covered.
+pub fn train_steps(
+    cfg: &Config,
+    config_text: &str,
+    out: &Path,
+    total_steps: usize,
+) -> Result<(PathBuf, (f64, usize)), String> {
     std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
     std::fs::write(out.join("config.toml"), config_text).map_err(|e| e.to_string())?;
     tch::set_num_threads(cfg.train.torch_threads.max(1));
@@ -132,7 +143,8 @@ pub fn train(cfg: &Config, config_text: &str, out: &Path) -> Result<PathBuf, Str
     )
     .map_err(|e| e.to_string())?;
 
-    let vector_steps = cfg.train.total_steps.div_ceil(e.n_env);
+    let vector_steps = total_steps.div_ceil(e.n_env);
+    let mut learning_clock: Option<(std::time::Instant, usize)> = None;
     let pb = ProgressBar::new(vector_steps as u64);
     pb.set_style(
         ProgressStyle::with_template(
@@ -198,6 +210,9 @@ pub fn train(cfg: &Config, config_text: &str, out: &Path) -> Result<PathBuf, Str
             };
         }
         global_step += e.n_env;
+        if global_step >= cfg.sac.learning_starts && learning_clock.is_none() {
+            learning_clock = Some((std::time::Instant::now(), global_step));
+        }
         if global_step >= cfg.sac.learning_starts && buffers[0].len() >= cfg.sac.batch_size {
             for _ in 0..cfg.train.updates_per_step {
                 for (i, l) in learners.iter_mut().enumerate() {
@@ -238,5 +253,8 @@ pub fn train(cfg: &Config, config_text: &str, out: &Path) -> Result<PathBuf, Str
     metrics.flush().map_err(|e| e.to_string())?;
     let policy = out.join("policy.bin");
     write_policy(cfg, config_text, &learners, global_step, &policy)?;
-    Ok(policy)
+    let learning = learning_clock.map_or((0.0, 0), |(t, s0)| {
+        (t.elapsed().as_secs_f64(), global_step - s0)
+    });
+    Ok((policy, learning))
 }

@@ -191,6 +191,8 @@ pub struct TrainConfig {
     pub torch_threads: i32,
     /// Gradient steps per vector-environment step (one per environment step by default).
     pub updates_per_step: usize,
+    /// Write a checkpoint every this many episodes (reset intervals).
+    pub checkpoint_every_episodes: usize,
 }
 
 impl Default for TrainConfig {
@@ -200,6 +202,7 @@ impl Default for TrainConfig {
             seed: 1,
             torch_threads: 1,
             updates_per_step: 1,
+            checkpoint_every_episodes: 1,
         }
     }
 }

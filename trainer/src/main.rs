@@ -40,6 +40,9 @@ enum Command {
         /// Run folder (default runs/<config name>-s<seed>).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Continue the run in --out from its last checkpoint (after a kill).
+        #[arg(long)]
+        resume: bool,
     },
     /// Evaluate a trained run through the runtime against the greedy baseline on an unseen box.
     Eval {
@@ -140,6 +143,7 @@ fn run(cli: Cli) -> Result<(), String> {
             delta_max,
             seed,
             out,
+            resume,
         } => {
             let (mut cfg, _) = Config::load(&config)?;
             if let Some(d) = delta_max {
@@ -154,7 +158,7 @@ fn run(cli: Cli) -> Result<(), String> {
             let text = toml::to_string(&cfg).map_err(|e| e.to_string())?;
             let text = format!("# resolved from {}\n{text}", config.display());
             let t0 = std::time::Instant::now();
-            let policy = train::train(&cfg, &text, &out)?;
+            let policy = train::train(&cfg, &text, &out, resume)?;
             println!(
                 "trained {} environment steps in {:.0} s; wrote {} and {}",
                 cfg.train.total_steps,
@@ -172,10 +176,10 @@ fn run(cli: Cli) -> Result<(), String> {
             cfg.sac.learning_starts = cfg.sac.batch_size.max(cfg.env.n_env);
             cfg.env.box_pool = cfg.env.box_pool.min(2);
             let out = std::env::temp_dir().join(format!("wakesteer-bench-{}", std::process::id()));
-            let (_, (secs, timed)) =
-                train::train_steps(&cfg, "bench", &out, cfg.sac.learning_starts + steps)?;
+            let o =
+                train::train_steps(&cfg, "bench", &out, cfg.sac.learning_starts + steps, false)?;
             let _ = std::fs::remove_dir_all(&out);
-            let sps = timed as f64 / secs;
+            let sps = o.learning_steps as f64 / o.learning_secs;
             println!(
                 "trainer bench ({}: {} agents x {} envs, batch {}, {} update(s) per vector step): {sps:.1} environment steps/s with updates",
                 config.display(),

@@ -6,7 +6,7 @@
 //! Polyak-averaged targets; entropy coefficient tuned toward target entropy -|A|.
 
 use crate::config::SacConfig;
-use tch::nn::{self, Module, OptimizerConfig};
+use tch::nn::{self, Module};
 use tch::{Kind, Tensor};
 
 const LOG_STD_MIN: f64 = -5.0;
@@ -71,6 +71,80 @@ impl Actor {
     }
 }
 
+/// Adam (PyTorch semantics: bias-corrected moments, eps outside the square root) over a
+/// fixed, name-sorted list of variables. Written here rather than tch's optimiser so that its
+/// state can be checkpointed and a resumed run continues bit for bit.
+pub struct Adam {
+    names: Vec<String>,
+    vars: Vec<Tensor>,
+    m: Vec<Tensor>,
+    v: Vec<Tensor>,
+    t: i64,
+    lr: f64,
+}
+
+impl Adam {
+    const B1: f64 = 0.9;
+    const B2: f64 = 0.999;
+    const EPS: f64 = 1e-8;
+
+    fn new(vs: &nn::VarStore, prefix: &str, lr: f64) -> Self {
+        let mut named: Vec<(String, Tensor)> = vs.variables().into_iter().collect();
+        named.sort_by(|a, b| a.0.cmp(&b.0));
+        let m = named.iter().map(|(_, t)| t.zeros_like()).collect();
+        let v = named.iter().map(|(_, t)| t.zeros_like()).collect();
+        Adam {
+            names: named.iter().map(|(n, _)| format!("{prefix}.{n}")).collect(),
+            vars: named.into_iter().map(|(_, t)| t).collect(),
+            m,
+            v,
+            t: 0,
+            lr,
+        }
+    }
+
+    fn zero_grad(&mut self) {
+        for x in &mut self.vars {
+            x.zero_grad();
+        }
+    }
+
+    /// Zero the gradients, back-propagate `loss`, update.
+    fn backward_step(&mut self, loss: &Tensor) {
+        self.zero_grad();
+        loss.backward();
+        self.t += 1;
+        let (c1, c2) = (
+            1.0 - Self::B1.powi(self.t as i32),
+            1.0 - Self::B2.powi(self.t as i32),
+        );
+        tch::no_grad(|| {
+            for ((x, m), v) in self.vars.iter_mut().zip(&mut self.m).zip(&mut self.v) {
+                let g = x.grad();
+                if !g.defined() {
+                    continue;
+                }
+                let new_m = &*m * Self::B1 + &g * (1.0 - Self::B1);
+                let new_v = &*v * Self::B2 + g.square() * (1.0 - Self::B2);
+                m.copy_(&new_m);
+                v.copy_(&new_v);
+                let upd = (&new_m / c1) / ((&new_v / c2).sqrt() + Self::EPS) * self.lr;
+                let nx = &*x - upd;
+                x.copy_(&nx);
+            }
+        });
+    }
+
+    fn state(&self) -> Vec<(String, Tensor)> {
+        let mut out = Vec::new();
+        for (i, n) in self.names.iter().enumerate() {
+            out.push((format!("adam_m.{n}"), self.m[i].shallow_clone()));
+            out.push((format!("adam_v.{n}"), self.v[i].shallow_clone()));
+        }
+        out
+    }
+}
+
 /// One SAC learner.
 pub struct Sac {
     cfg: SacConfig,
@@ -85,9 +159,9 @@ pub struct Sac {
     q1_target: nn::Sequential,
     q2_target: nn::Sequential,
     log_alpha: Tensor,
-    actor_opt: nn::Optimizer,
-    q_opt: nn::Optimizer,
-    alpha_opt: Option<nn::Optimizer>,
+    actor_opt: Adam,
+    q_opt: Adam,
+    alpha_opt: Option<Adam>,
     alpha_vs: nn::VarStore,
     target_entropy: f64,
     updates: usize,
@@ -135,18 +209,10 @@ impl Sac {
         let log_alpha = alpha_vs
             .root()
             .var("log_alpha", &[1], nn::Init::Const(cfg.alpha.ln()));
-        let actor_opt = nn::Adam::default()
-            .build(&actor_vs, cfg.policy_lr)
-            .map_err(|e| e.to_string())?;
-        let q_opt = nn::Adam::default()
-            .build(&q_vs, cfg.q_lr)
-            .map_err(|e| e.to_string())?;
+        let actor_opt = Adam::new(&actor_vs, "actor", cfg.policy_lr);
+        let q_opt = Adam::new(&q_vs, "q", cfg.q_lr);
         let alpha_opt = if cfg.autotune {
-            Some(
-                nn::Adam::default()
-                    .build(&alpha_vs, cfg.alpha_lr)
-                    .map_err(|e| e.to_string())?,
-            )
+            Some(Adam::new(&alpha_vs, "alpha", cfg.alpha_lr))
         } else {
             None
         };
@@ -219,6 +285,7 @@ impl Sac {
                 let alpha = self.log_alpha.exp().detach();
                 let actor_loss = (&alpha * &logp - min_q).mean(Kind::Float);
                 self.actor_opt.backward_step(&actor_loss);
+                self.q_opt.zero_grad(); // the actor loss also reached the critics' gradients
                 losses.actor_loss = actor_loss.double_value(&[]);
                 if let Some(opt) = self.alpha_opt.as_mut() {
                     let logp = tch::no_grad(|| self.actor.sample(&b.obs).1);
@@ -243,6 +310,64 @@ impl Sac {
         self.updates += 1;
         let _ = &self.alpha_vs;
         losses
+    }
+
+    /// Every tensor of the learner (networks, targets, log alpha, Adam moments), by name.
+    pub fn state(&self) -> Vec<(String, Tensor)> {
+        let mut out = Vec::new();
+        for (prefix, vs) in [
+            ("actor", &self.actor_vs),
+            ("q", &self.q_vs),
+            ("target", &self.target_vs),
+            ("alpha", &self.alpha_vs),
+        ] {
+            let mut named: Vec<(String, Tensor)> = vs.variables().into_iter().collect();
+            named.sort_by(|a, b| a.0.cmp(&b.0));
+            out.extend(named.into_iter().map(|(n, t)| (format!("{prefix}.{n}"), t)));
+        }
+        out.extend(self.actor_opt.state());
+        out.extend(self.q_opt.state());
+        if let Some(a) = &self.alpha_opt {
+            out.extend(a.state());
+        }
+        out
+    }
+
+    /// Adam step counts and the update counter.
+    pub fn counters(&self) -> [i64; 4] {
+        [
+            self.actor_opt.t,
+            self.q_opt.t,
+            self.alpha_opt.as_ref().map_or(0, |a| a.t),
+            self.updates as i64,
+        ]
+    }
+
+    /// Restore what [`Sac::state`] and [`Sac::counters`] saved.
+    pub fn restore(
+        &mut self,
+        saved: &[(String, Tensor)],
+        counters: [i64; 4],
+    ) -> Result<(), String> {
+        let map: std::collections::HashMap<&str, &Tensor> =
+            saved.iter().map(|(n, t)| (n.as_str(), t)).collect();
+        let state = self.state();
+        tch::no_grad(|| {
+            for (name, mut t) in state {
+                let src = map
+                    .get(name.as_str())
+                    .ok_or(format!("checkpoint lacks {name}"))?;
+                t.copy_(src);
+            }
+            Ok::<(), String>(())
+        })?;
+        self.actor_opt.t = counters[0];
+        self.q_opt.t = counters[1];
+        if let Some(a) = self.alpha_opt.as_mut() {
+            a.t = counters[2];
+        }
+        self.updates = counters[3] as usize;
+        Ok(())
     }
 
     /// The deterministic actor as plain weight arrays (fc1, fc2, mean head with tanh).
@@ -323,6 +448,66 @@ impl ReplayBuffer {
         self.dones[h] = if done { 1.0 } else { 0.0 };
         self.head = (self.head + 1) % self.cap;
         self.len = (self.len + 1).min(self.cap);
+    }
+
+    /// Write the buffer (capacity, length, head, then the arrays as f32 LE) to `path`.
+    pub fn save(&self, path: &std::path::Path) -> std::io::Result<()> {
+        let mut out = Vec::with_capacity(24 + 4 * (self.len * (2 * self.obs_dim + 3)));
+        for v in [self.cap as u64, self.len as u64, self.head as u64] {
+            out.extend_from_slice(&v.to_le_bytes());
+        }
+        let n = self.len;
+        let d = self.obs_dim;
+        for arr in [
+            &self.obs[..n * d],
+            &self.next_obs[..n * d],
+            &self.actions[..n],
+            &self.rewards[..n],
+            &self.dones[..n],
+        ] {
+            for v in arr {
+                out.extend_from_slice(&v.to_le_bytes());
+            }
+        }
+        std::fs::write(path, out)
+    }
+
+    /// Read what [`ReplayBuffer::save`] wrote (the capacity must match).
+    pub fn load(&mut self, path: &std::path::Path) -> Result<(), String> {
+        let b = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let u = |i: usize| {
+            b.get(8 * i..8 * i + 8)
+                .map(|s| u64::from_le_bytes(s.try_into().unwrap()) as usize)
+        };
+        let (cap, len, head) = (
+            u(0).ok_or("short buffer file")?,
+            u(1).ok_or("short buffer file")?,
+            u(2).ok_or("short buffer file")?,
+        );
+        let d = self.obs_dim;
+        if cap != self.cap || len > cap || b.len() != 24 + 4 * len * (2 * d + 3) {
+            return Err(format!(
+                "{}: replay buffer file does not match the config",
+                path.display()
+            ));
+        }
+        let mut vals = b[24..]
+            .chunks_exact(4)
+            .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]));
+        for arr in [
+            &mut self.obs[..len * d],
+            &mut self.next_obs[..len * d],
+            &mut self.actions[..len],
+            &mut self.rewards[..len],
+            &mut self.dones[..len],
+        ] {
+            for v in arr.iter_mut() {
+                *v = vals.next().unwrap_or(0.0);
+            }
+        }
+        self.len = len;
+        self.head = head;
+        Ok(())
     }
 
     /// A uniform minibatch.

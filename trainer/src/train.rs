@@ -80,9 +80,115 @@ fn write_policy(
     std::fs::write(path, blob).map_err(|e| format!("{}: {e}", path.display()))
 }
 
-/// Train; writes `metrics.csv`, `config.toml` and `policy.bin` into `out`.
-pub fn train(cfg: &Config, config_text: &str, out: &Path) -> Result<PathBuf, String> {
-    train_steps(cfg, config_text, out, cfg.train.total_steps).map(|(p, _)| p)
+/// Train; writes `metrics.csv`, `config.toml`, `checkpoint/` and `policy.bin` into `out`.
+/// With `resume`, continues from `out/checkpoint` (the state at the last reset boundary).
+pub fn train(cfg: &Config, config_text: &str, out: &Path, resume: bool) -> Result<PathBuf, String> {
+    train_steps(cfg, config_text, out, cfg.train.total_steps, resume).map(|o| o.policy)
+}
+
+/// What a training call did.
+#[derive(Clone, Debug)]
+pub struct TrainOutcome {
+    /// The exported policy.
+    pub policy: PathBuf,
+    /// Wall time of the vector steps after learning started, s.
+    pub learning_secs: f64,
+    /// Environment steps in that time.
+    pub learning_steps: usize,
+    /// The environment step a resumed run continued from.
+    pub resumed_from: Option<usize>,
+}
+
+/// The seed of libtorch's generator for one vector step: a function of the run seed and the
+/// step only, so a resumed run draws the same noise as an uninterrupted one.
+fn torch_seed(seed: u64, vector_step: usize) -> i64 {
+    (seed.wrapping_mul(0x9E37_79B9_7F4A_7C15)
+        ^ (vector_step as u64).wrapping_mul(0xBF58_476D_1CE4_E5B9)) as i64
+        & i64::MAX
+}
+
+fn save_checkpoint(
+    dir: &Path,
+    learners: &[Sac],
+    buffers: &[ReplayBuffer],
+    rng: &ChaCha8Rng,
+    global_step: usize,
+    vector_step: usize,
+) -> Result<(), String> {
+    let tmp = dir.with_extension("tmp");
+    let _ = std::fs::remove_dir_all(&tmp);
+    std::fs::create_dir_all(&tmp).map_err(|e| e.to_string())?;
+    let mut state = format!("global_step = {global_step}\nvector_step = {vector_step}\n");
+    let seed: Vec<String> = rng.get_seed().iter().map(|b| b.to_string()).collect();
+    state.push_str(&format!(
+        "rng_seed = [{}]\nrng_stream = {}\nrng_word_pos = \"{}\"\n",
+        seed.join(", "),
+        rng.get_stream(),
+        rng.get_word_pos()
+    ));
+    for (i, (l, b)) in learners.iter().zip(buffers).enumerate() {
+        let named = l.state();
+        tch::Tensor::save_multi(&named, tmp.join(format!("agent{i}.ot")))
+            .map_err(|e| e.to_string())?;
+        b.save(&tmp.join(format!("buffer{i}.bin")))
+            .map_err(|e| e.to_string())?;
+        let c = l.counters();
+        state.push_str(&format!(
+            "counters_{i} = [{}, {}, {}, {}]\n",
+            c[0], c[1], c[2], c[3]
+        ));
+    }
+    std::fs::write(tmp.join("state.toml"), state).map_err(|e| e.to_string())?;
+    // Replace the previous checkpoint only once the new one is complete.
+    let _ = std::fs::remove_dir_all(dir);
+    std::fs::rename(&tmp, dir).map_err(|e| e.to_string())
+}
+
+fn load_checkpoint(
+    dir: &Path,
+    learners: &mut [Sac],
+    buffers: &mut [ReplayBuffer],
+) -> Result<(ChaCha8Rng, usize, usize), String> {
+    let text = std::fs::read_to_string(dir.join("state.toml"))
+        .map_err(|e| format!("{}: {e}", dir.display()))?;
+    let v: toml::Value = toml::from_str(&text).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let int = |k: &str| {
+        v.get(k)
+            .and_then(|x| x.as_integer())
+            .ok_or(format!("checkpoint: no {k}"))
+    };
+    let seed_vals = v
+        .get("rng_seed")
+        .and_then(|x| x.as_array())
+        .ok_or("checkpoint: no rng_seed")?;
+    let mut seed = [0u8; 32];
+    for (s, x) in seed.iter_mut().zip(seed_vals) {
+        *s = x.as_integer().unwrap_or(0) as u8;
+    }
+    let mut rng = ChaCha8Rng::from_seed(seed);
+    rng.set_stream(int("rng_stream")? as u64);
+    let pos: u128 = v
+        .get("rng_word_pos")
+        .and_then(|x| x.as_str())
+        .and_then(|s| s.parse().ok())
+        .ok_or("checkpoint: bad rng_word_pos")?;
+    rng.set_word_pos(pos);
+    for (i, (l, b)) in learners.iter_mut().zip(buffers.iter_mut()).enumerate() {
+        let saved =
+            tch::Tensor::load_multi(dir.join(format!("agent{i}.ot"))).map_err(|e| e.to_string())?;
+        let c = v
+            .get(&format!("counters_{i}"))
+            .and_then(|x| x.as_array())
+            .ok_or("checkpoint: no counters")?;
+        let c: Vec<i64> = c.iter().map(|x| x.as_integer().unwrap_or(0)).collect();
+        l.restore(&saved, [c[0], c[1], c[2], c[3]])?;
+        b.load(&dir.join(format!("buffer{i}.bin")))?;
+    }
+    Ok((
+        rng,
+        int("global_step")? as usize,
+        int("vector_step")? as usize,
+    ))
 }
 
 /// Train for `total_steps` environment steps; also returns the wall time of the vector steps
@@ -92,7 +198,8 @@ pub fn train_steps(
     config_text: &str,
     out: &Path,
     total_steps: usize,
-) -> Result<(PathBuf, (f64, usize)), String> {
+    resume: bool,
+) -> Result<TrainOutcome, String> {
     std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
     std::fs::write(out.join("config.toml"), config_text).map_err(|e| e.to_string())?;
     tch::set_num_threads(cfg.train.torch_threads.max(1));
@@ -114,17 +221,22 @@ pub fn train_steps(
     pb.finish_and_clear();
     let surrogate = Arc::new(DelSurrogate::open(Path::new(&e.surrogate))?);
     let models = Arc::new(FarmModels::new(&farm_config(e), cfg.train.seed));
-    let mut envs: Vec<FarmEnv> = (0..e.n_env)
-        .map(|_| {
-            FarmEnv::new(
-                e,
-                pool_boxes[rng.gen_range(0..pool_boxes.len())].clone(),
-                models.clone(),
-                surrogate.clone(),
-            )
-        })
-        .collect();
-    let mut obs: Vec<Vec<[f32; OBS_DIM]>> = envs.iter_mut().map(|v| v.reset()).collect();
+    // Every episode starts on fresh farms (t = 0) on a box drawn from the pool, so the state
+    // at an episode boundary is the learners, the buffers and the RNG: that is a checkpoint.
+    let rebuild = |rng: &mut ChaCha8Rng| -> (Vec<FarmEnv>, Vec<Vec<[f32; OBS_DIM]>>) {
+        let mut envs: Vec<FarmEnv> = (0..e.n_env)
+            .map(|_| {
+                FarmEnv::new(
+                    e,
+                    pool_boxes[rng.gen_range(0..pool_boxes.len())].clone(),
+                    models.clone(),
+                    surrogate.clone(),
+                )
+            })
+            .collect();
+        let obs = envs.iter_mut().map(|v| v.reset()).collect();
+        (envs, obs)
+    };
 
     let mut learners: Vec<Sac> = (0..n_agents)
         .map(|_| Sac::new(&cfg.sac, OBS_DIM as i64))
@@ -132,16 +244,49 @@ pub fn train_steps(
     let mut buffers: Vec<ReplayBuffer> = (0..n_agents)
         .map(|_| ReplayBuffer::new(cfg.sac.buffer_size, OBS_DIM))
         .collect();
-    let mut metrics = std::io::BufWriter::new(
-        std::fs::File::create(out.join("metrics.csv")).map_err(|e| e.to_string())?,
-    );
+    let ckpt = out.join("checkpoint");
+    let (mut global_step, mut vector_step) = (0usize, 0usize);
+    let mut resumed_from = None;
+    let metrics_path = out.join("metrics.csv");
     let del_cols: Vec<String> = (0..n_agents).map(|i| format!("del_agent_{i}")).collect();
-    writeln!(
-        metrics,
+    let header = format!(
         "step,r_power,r_penalty,r_total,delta_pct,{},alpha,q_loss,actor_loss,env_steps_per_s",
         del_cols.join(",")
-    )
-    .map_err(|e| e.to_string())?;
+    );
+    if resume && ckpt.join("state.toml").exists() {
+        let (r, g, v) = load_checkpoint(&ckpt, &mut learners, &mut buffers)?;
+        rng = r;
+        global_step = g;
+        vector_step = v;
+        // Keep the metrics up to the checkpoint; the rest is recomputed.
+        let old = std::fs::read_to_string(&metrics_path).unwrap_or_default();
+        let mut text = format!("{header}\n");
+        for l in old.lines().skip(1) {
+            if l.split(',')
+                .next()
+                .and_then(|s| s.parse::<usize>().ok())
+                .is_some_and(|s| s <= global_step)
+            {
+                text.push_str(l);
+                text.push('\n');
+            }
+        }
+        std::fs::write(&metrics_path, text).map_err(|e| e.to_string())?;
+        eprintln!(
+            "resuming {} from environment step {global_step}",
+            out.display()
+        );
+        resumed_from = Some(global_step);
+    } else {
+        std::fs::write(&metrics_path, format!("{header}\n")).map_err(|e| e.to_string())?;
+    }
+    let mut metrics = std::io::BufWriter::new(
+        std::fs::OpenOptions::new()
+            .append(true)
+            .open(&metrics_path)
+            .map_err(|e| e.to_string())?,
+    );
+    let (mut envs, mut obs) = rebuild(&mut rng);
 
     let vector_steps = total_steps.div_ceil(e.n_env);
     let mut learning_clock: Option<(std::time::Instant, usize)> = None;
@@ -154,9 +299,10 @@ pub fn train_steps(
     );
     let start = std::time::Instant::now();
     let threads = 2usize.min(e.n_env).max(1);
-    let mut global_step = 0usize;
     let mut losses = vec![Losses::default(); n_agents];
-    for _ in 0..vector_steps {
+    pb.set_position(vector_step as u64);
+    while vector_step < vector_steps {
+        tch::manual_seed(torch_seed(cfg.train.seed, vector_step));
         // Actions per environment and agent.
         let mut actions = vec![vec![0f32; n_agents]; e.n_env];
         if global_step < cfg.sac.learning_starts {
@@ -192,7 +338,7 @@ pub fn train_steps(
                 .flat_map(|h| h.join().expect("env thread"))
                 .collect()
         });
-        // Store transitions; reset truncated environments.
+        // Store transitions (a truncation bootstraps: done = 0).
         for (k, r) in results.iter().enumerate() {
             for i in 0..n_agents {
                 buffers[i].push(
@@ -203,13 +349,10 @@ pub fn train_steps(
                     false,
                 );
             }
-            obs[k] = if r.truncated {
-                envs[k].reset()
-            } else {
-                r.obs.clone()
-            };
+            obs[k] = r.obs.clone();
         }
         global_step += e.n_env;
+        vector_step += 1;
         if global_step >= cfg.sac.learning_starts && learning_clock.is_none() {
             learning_clock = Some((std::time::Instant::now(), global_step));
         }
@@ -248,13 +391,27 @@ pub fn train_steps(
             mean(&|r| r.reward.r_power)
         ));
         pb.inc(1);
+        // All environments reach the reset interval together: checkpoint, then new episodes.
+        if results[0].truncated {
+            let episode = vector_step / e.reset_interval.max(1);
+            if episode % cfg.train.checkpoint_every_episodes.max(1) == 0 {
+                metrics.flush().map_err(|e| e.to_string())?;
+                save_checkpoint(&ckpt, &learners, &buffers, &rng, global_step, vector_step)?;
+            }
+            (envs, obs) = rebuild(&mut rng);
+        }
     }
     pb.finish_and_clear();
     metrics.flush().map_err(|e| e.to_string())?;
     let policy = out.join("policy.bin");
     write_policy(cfg, config_text, &learners, global_step, &policy)?;
-    let learning = learning_clock.map_or((0.0, 0), |(t, s0)| {
+    let (learning_secs, learning_steps) = learning_clock.map_or((0.0, 0), |(t, s0)| {
         (t.elapsed().as_secs_f64(), global_step - s0)
     });
-    Ok((policy, learning))
+    Ok(TrainOutcome {
+        policy,
+        learning_secs,
+        learning_steps,
+        resumed_from,
+    })
 }

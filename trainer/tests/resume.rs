@@ -1,0 +1,69 @@
+//! A run killed after a checkpoint and resumed with `--resume` ends with the same policy bits
+//! and the same metrics (but wall-clock throughput) as an uninterrupted run.
+
+use std::path::{Path, PathBuf};
+use wakesteer_trainer::config::{Config, DeltaMax};
+use wakesteer_trainer::train::train_steps;
+
+fn tiny(cache: &Path) -> Config {
+    let mut c = Config::default();
+    c.env.n_env = 2;
+    c.env.box_pool = 2;
+    c.env.box_grid = [256, 32, 32];
+    c.env.box_spacing_m = [8.0, 8.0, 8.0];
+    c.env.box_cache = cache.display().to_string();
+    c.env.reset_interval = 3;
+    c.env.warmup_steps = 2;
+    c.env.window_len = 3;
+    c.env.delta_max = DeltaMax::Pct(10.0);
+    c.env.surrogate = concat!(env!("CARGO_MANIFEST_DIR"), "/../sim/data/del_surrogate.bin").into();
+    c.sac.hidden = 16;
+    c.sac.batch_size = 8;
+    c.sac.buffer_size = 500;
+    c.sac.learning_starts = 8;
+    c.train.updates_per_step = 2;
+    c
+}
+
+fn metrics_without_throughput(dir: &Path) -> Vec<String> {
+    std::fs::read_to_string(dir.join("metrics.csv"))
+        .unwrap()
+        .lines()
+        .map(|l| l.rsplit_once(',').map_or(l, |(a, _)| a).to_string())
+        .collect()
+}
+
+#[test]
+fn resume_after_a_kill_continues_the_same_run() {
+    let root: PathBuf =
+        std::env::temp_dir().join(format!("wakesteer-resume-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&root);
+    let cfg = tiny(&root.join("boxes"));
+    let (a, b) = (root.join("a"), root.join("b"));
+    assert_eq!(
+        train_steps(&cfg, "tiny", &a, 30, false)
+            .unwrap()
+            .resumed_from,
+        None
+    );
+    // "Killed" at step 16: the last checkpoint is the one at step 12 (episode boundary).
+    train_steps(&cfg, "tiny", &b, 16, false).unwrap();
+    assert!(b.join("checkpoint/state.toml").exists());
+    let resumed = train_steps(&cfg, "tiny", &b, 30, true).unwrap();
+    assert_eq!(
+        resumed.resumed_from,
+        Some(12),
+        "must continue from the checkpoint, not restart"
+    );
+    let pa = std::fs::read(a.join("policy.bin")).unwrap();
+    let pb = std::fs::read(b.join("policy.bin")).unwrap();
+    assert_eq!(pa, pb, "policies differ after resume");
+    assert_eq!(
+        metrics_without_throughput(&a),
+        metrics_without_throughput(&b)
+    );
+    let ca = std::fs::read_to_string(a.join("checkpoint/state.toml")).unwrap();
+    let cb = std::fs::read_to_string(b.join("checkpoint/state.toml")).unwrap();
+    assert_eq!(ca, cb, "last checkpoints differ");
+    let _ = std::fs::remove_dir_all(&root);
+}

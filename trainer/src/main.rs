@@ -218,29 +218,34 @@ fn run(cli: Cli) -> Result<(), String> {
                 analysis_from,
                 &out,
             )?;
-            println!("evaluation of {} on an unseen box ({duration} s, analysis from {analysis_from} s), through runtime-nostd:", run.display());
-            println!(
-                "  mean farm power gain over the greedy baseline: {:+.2} %",
-                100.0 * s.power_gain
-            );
-            for (i, (d, y)) in s.del_change.iter().zip(&s.mean_yaw_deg).enumerate() {
-                println!(
-                    "  turbine {i}: mean yaw {y:+.1} deg, DEL change {:+.1} %",
-                    100.0 * d
-                );
-            }
             let lim = cfg
                 .env
                 .delta_max
                 .pct()
                 .map_or("none".into(), |d| format!("{d} %"));
-            println!(
-                "  max-to-max DEL increase: mean {:+.1} points; within Delta_max ({lim}): {:.0} % of the analysis region",
+            let mut table = format!(
+                "# Evaluation of {}\n\nUnseen box (seed {box_seed}), {duration} s from zero yaw, analysis from {analysis_from} s; \
+                 the exported policy runs through runtime-nostd; DELs are the surrogate's estimates.\n\n\
+                 | quantity | value |\n|---|---|\n| mean farm power gain over the greedy baseline | {:+.2} % |\n",
+                run.display(),
+                100.0 * s.power_gain
+            );
+            for (i, (d, y)) in s.del_change.iter().zip(&s.mean_yaw_deg).enumerate() {
+                table.push_str(&format!(
+                    "| turbine {i}: mean yaw / DEL change | {y:+.1} deg / {:+.1} % |\n",
+                    100.0 * d
+                ));
+            }
+            table.push_str(&format!(
+                "| max-to-max DEL increase (mean) | {:+.1} points |\n| fraction of the analysis region within Delta_max ({lim}) | {:.0} % |\n",
                 s.delta_pct_mean,
                 100.0 * s.within_limit
-            );
+            ));
+            std::fs::write(out.join("summary.md"), &table).map_err(|e| e.to_string())?;
+            print!("{table}");
             println!(
-                "  wrote {} and {}",
+                "\nwrote {}, {} and {}",
+                out.join("summary.md").display(),
                 out.join("timeseries.csv").display(),
                 out.join("eval.png").display()
             );

@@ -261,14 +261,6 @@ impl Farm {
         }
     }
 
-    /// Put all yaw offsets (and setpoints) to `deg` at once (environment reset).
-    pub fn reset_yaw(&mut self, deg: f64) {
-        for t in &mut self.turbines {
-            t.actuator.yaw_deg = deg;
-            t.actuator.setpoint_deg = deg;
-        }
-    }
-
     /// Put each turbine's yaw offset (and setpoint) to the given value at once, clamped to the
     /// range (a farm that starts yawed).
     pub fn reset_yaw_to(&mut self, deg: &[f64]) {

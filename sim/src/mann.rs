@@ -228,12 +228,10 @@ pub fn wavenumber(i: usize, n: usize, len_m: f64) -> f64 {
     2.0 * PI * m / len_m
 }
 
-/// Expected variance of each component on this grid, up to the common factor (the sum of
-/// |C_ij|^2 over all wave vectors): the analytical reference for the generated boxes.
-pub fn grid_variances(p: &MannParams, grid: &BoxGrid) -> [f64; 3] {
+/// Visit every wave-number cell of the grid with its x bin and (cell-averaged) tensor.
+pub fn for_each_cell(p: &MannParams, grid: &BoxGrid, mut f: impl FnMut(usize, &[[f64; 3]; 3])) {
     let life = EddyLifetime::new();
     let (dk2, dk3) = (2.0 * PI / grid.ly(), 2.0 * PI / grid.lz());
-    let mut var = [0.0; 3];
     for ix in 0..grid.nx {
         let k1 = wavenumber(ix, grid.nx, grid.lx());
         for iy in 0..grid.ny {
@@ -246,38 +244,32 @@ pub fn grid_variances(p: &MannParams, grid: &BoxGrid) -> [f64; 3] {
                     dk2,
                     dk3,
                 );
-                for (c, v) in var.iter_mut().enumerate() {
-                    *v += phi[c][c];
-                }
+                f(ix, &phi);
             }
         }
     }
+}
+
+/// Expected variance of each component on this grid, up to the common factor (the sum of
+/// the tensor's diagonal over all cells): the analytical reference for the generated boxes.
+pub fn grid_variances(p: &MannParams, grid: &BoxGrid) -> [f64; 3] {
+    let mut var = [0.0; 3];
+    for_each_cell(p, grid, |_, phi| {
+        for (c, v) in var.iter_mut().enumerate() {
+            *v += phi[c][c];
+        }
+    });
     var
 }
 
 /// Expected one-sided u spectrum shape along x on this grid: for each k1 bin 0..nx/2, the sum
-/// of |C_1j|^2 over (k2, k3) and over +-k1.
+/// of Phi_11 over (k2, k3) and over +-k1.
 pub fn grid_u_spectrum(p: &MannParams, grid: &BoxGrid) -> Vec<f64> {
-    let life = EddyLifetime::new();
-    let (dk2, dk3) = (2.0 * PI / grid.ly(), 2.0 * PI / grid.lz());
     let mut out = vec![0.0; grid.nx / 2 + 1];
-    for ix in 0..grid.nx {
-        let k1 = wavenumber(ix, grid.nx, grid.lx());
+    for_each_cell(p, grid, |ix, phi| {
         let bin = if ix <= grid.nx / 2 { ix } else { grid.nx - ix };
-        for iy in 0..grid.ny {
-            let k2 = wavenumber(iy, grid.ny, grid.ly());
-            for iz in 0..grid.nz {
-                let (phi, _) = cell_tensor(
-                    p,
-                    &life,
-                    [k1, k2, wavenumber(iz, grid.nz, grid.lz())],
-                    dk2,
-                    dk3,
-                );
-                out[bin] += phi[0][0];
-            }
-        }
-    }
+        out[bin] += phi[0][0];
+    });
     out
 }
 

@@ -77,27 +77,12 @@ fn variance_ratios_and_u_spectrum_match_the_tensor() {
     // ensemble variance is sqrt(sum Phi^2) / sum Phi / sqrt(seeds): u, whose energy sits in few
     // large eddies, needs a wider band than v and w. Test each component within 4 standard errors
     // of the expectation (half the tensor sum: the real part of the synthesised field).
-    let life = mann::EddyLifetime::new();
-    let (dk2, dk3) = (
-        std::f64::consts::TAU / grid.ly(),
-        std::f64::consts::TAU / grid.lz(),
-    );
     let mut sum_sq = [0.0f64; 3];
-    for ix in 0..nx {
-        for iy in 0..ny {
-            for iz in 0..nz {
-                let k = [
-                    mann::wavenumber(ix, nx, grid.lx()),
-                    mann::wavenumber(iy, ny, grid.ly()),
-                    mann::wavenumber(iz, nz, grid.lz()),
-                ];
-                let (phi, _) = mann::cell_tensor(&p, &life, k, dk2, dk3);
-                for c in 0..3 {
-                    sum_sq[c] += phi[c][c] * phi[c][c];
-                }
-            }
+    mann::for_each_cell(&p, &grid, |_, phi| {
+        for c in 0..3 {
+            sum_sq[c] += phi[c][c] * phi[c][c];
         }
-    }
+    });
     for c in 0..3 {
         // x sqrt(2): the real part pairs the modes k and -k into one independent mode.
         let rel_se = (2.0 * sum_sq[c]).sqrt() / want[c] / (seeds as f64).sqrt();

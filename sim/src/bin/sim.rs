@@ -27,6 +27,23 @@ enum DeflectionArg {
     Jimenez,
 }
 
+/// Box grid and spacing (the paper's box by default).
+#[derive(clap::Args, Clone)]
+struct GridArgs {
+    /// Grid nx,ny,nz.
+    #[arg(long, value_delimiter = ',', default_values_t = [4096usize, 64, 64])]
+    grid: Vec<usize>,
+    /// Spacing dx,dy,dz, m.
+    #[arg(long, value_delimiter = ',', default_values_t = [12276.0 / 4096.0, 4.0, 4.0])]
+    spacing: Vec<f64>,
+}
+
+impl GridArgs {
+    fn box_grid(&self) -> Result<BoxGrid, String> {
+        grid_from(&self.grid, &self.spacing)
+    }
+}
+
 #[derive(clap::Args, Clone)]
 struct InflowArgs {
     /// Wakesteer box file (.wsbox).
@@ -35,12 +52,9 @@ struct InflowArgs {
     /// Folder with HAWC2 binary files (u.bin, v.bin, w.bin or *u.bin ...).
     #[arg(long)]
     hawc2_box: Option<PathBuf>,
-    /// Grid of the HAWC2 box, nx,ny,nz.
-    #[arg(long, value_delimiter = ',', default_values_t = [4096usize, 64, 64])]
-    grid: Vec<usize>,
-    /// Spacing of the HAWC2 box, dx,dy,dz in m.
-    #[arg(long, value_delimiter = ',', default_values_t = [12276.0 / 4096.0, 4.0, 4.0])]
-    spacing: Vec<f64>,
+    /// Grid of the HAWC2 box, or of the box generated when none is given.
+    #[command(flatten)]
+    grid: GridArgs,
     /// Mean wind speed, m/s.
     #[arg(long, default_value_t = 10.0)]
     ws: f64,
@@ -104,12 +118,8 @@ enum Command {
         /// Output folder.
         #[arg(long, default_value = "boxes")]
         out: PathBuf,
-        /// Grid nx,ny,nz.
-        #[arg(long, value_delimiter = ',', default_values_t = [4096usize, 64, 64])]
-        grid: Vec<usize>,
-        /// Spacing dx,dy,dz, m.
-        #[arg(long, value_delimiter = ',', default_values_t = [12276.0 / 4096.0, 4.0, 4.0])]
-        spacing: Vec<f64>,
+        #[command(flatten)]
+        grid: GridArgs,
         /// Wind speed, m/s.
         #[arg(long, default_value_t = 10.0)]
         ws: f64,
@@ -194,7 +204,7 @@ fn load_inflow(a: &InflowArgs) -> Result<TurbulenceBox, String> {
         return TurbulenceBox::open(p, true).map_err(|e| e.to_string());
     }
     if let Some(dir) = &a.hawc2_box {
-        let grid = grid_from(&a.grid, &a.spacing)?;
+        let grid = a.grid.box_grid()?;
         let find = |c: &str| -> Result<PathBuf, String> {
             let entries = std::fs::read_dir(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
             let mut hits: Vec<PathBuf> = entries
@@ -221,7 +231,10 @@ fn load_inflow(a: &InflowArgs) -> Result<TurbulenceBox, String> {
         };
         return TurbulenceBox::import_hawc2([&u, &v, &w], grid, meta).map_err(|e| e.to_string());
     }
-    let spec = BoxSpec::paper(a.ws, a.ti);
+    let spec = BoxSpec {
+        grid: a.grid.box_grid()?,
+        ..BoxSpec::paper(a.ws, a.ti)
+    };
     let dir = a.cache.clone().unwrap_or_else(pool::default_cache_dir);
     let (b, made) = pool::get_or_generate(&dir, &spec, a.seed).map_err(|e| e.to_string())?;
     if made {
@@ -402,12 +415,11 @@ fn run(cli: Cli) -> Result<(), String> {
             seed,
             out,
             grid,
-            spacing,
             ws,
             ti,
         } => {
             let spec = BoxSpec {
-                grid: grid_from(&grid, &spacing)?,
+                grid: grid.box_grid()?,
                 mann: MannParams::default(),
                 ti,
                 ws_ms: ws,

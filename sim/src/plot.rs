@@ -96,3 +96,49 @@ pub fn power_yaw_png(path: &Path, series: &[(f64, Vec<f64>, Vec<f64>)]) -> Resul
     root.present().map_err(|e| e.to_string())?;
     Ok(())
 }
+
+/// Stacked line panels sharing one x axis: `(title, y label, points)` per panel.
+pub fn panels_png(
+    path: &Path,
+    x_label: &str,
+    panels: &[(&str, &str, Vec<(f64, f64)>)],
+) -> Result<(), String> {
+    register_font()?;
+    let h = 260 * panels.len().max(1) as u32;
+    let root = BitMapBackend::new(path, (1100, h)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    for (area, (title, y_label, pts)) in root
+        .split_evenly((panels.len().max(1), 1))
+        .iter()
+        .zip(panels)
+    {
+        let x_max = pts.iter().map(|p| p.0).fold(1.0f64, f64::max);
+        let (lo, hi) = pts
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+                (a.min(p.1), b.max(p.1))
+            });
+        let (lo, hi) = if lo.is_finite() && hi > lo {
+            (lo, hi)
+        } else {
+            (lo.min(0.0) - 1.0, hi.max(0.0) + 1.0)
+        };
+        let pad = 0.05 * (hi - lo);
+        let mut c = ChartBuilder::on(area)
+            .caption(*title, ("sans-serif", 20))
+            .margin(8)
+            .x_label_area_size(30)
+            .y_label_area_size(60)
+            .build_cartesian_2d(0.0..x_max, (lo - pad)..(hi + pad))
+            .map_err(|e| e.to_string())?;
+        c.configure_mesh()
+            .x_desc(x_label)
+            .y_desc(*y_label)
+            .draw()
+            .map_err(|e| e.to_string())?;
+        c.draw_series(LineSeries::new(pts.iter().cloned(), colour(0)))
+            .map_err(|e| e.to_string())?;
+    }
+    root.present().map_err(|e| e.to_string())?;
+    Ok(())
+}

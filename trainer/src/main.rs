@@ -62,6 +62,12 @@ enum Command {
         #[arg(long, default_value_t = 1000.0)]
         analysis_from: f64,
     },
+    /// Draw a run's training curves (metrics.csv -> training.png).
+    Plot {
+        /// Run folder (default: the latest in runs/).
+        #[arg(long)]
+        run: Option<PathBuf>,
+    },
     /// Training throughput with updates for a config (paper: 3 agents x 15 envs) and the
     /// projected wall time of its full run.
     Bench {
@@ -166,6 +172,12 @@ fn run(cli: Cli) -> Result<(), String> {
                 out.join("metrics.csv").display(),
                 policy.display()
             );
+            Ok(())
+        }
+        Command::Plot { run } => {
+            let run = resolve_run(run)?;
+            train::plot_metrics(&run.join("metrics.csv"), &run.join("training.png"))?;
+            println!("wrote {}", run.join("training.png").display());
             Ok(())
         }
         Command::Bench { config, steps } => {

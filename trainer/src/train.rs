@@ -23,6 +23,41 @@ use wakesteer_sim::mann::MannParams;
 use wakesteer_sim::pool::{self, BoxSpec};
 use wakesteer_sim::{BoxGrid, FarmModels, TurbulenceBox};
 
+/// Plot r_power, r_penalty and Delta from a metrics file, smoothed over 20 vector steps.
+pub fn plot_metrics(metrics: &Path, png: &Path) -> Result<(), String> {
+    let text = std::fs::read_to_string(metrics).map_err(|e| e.to_string())?;
+    let rows: Vec<Vec<f64>> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').filter_map(|v| v.parse().ok()).collect())
+        .filter(|r: &Vec<f64>| r.len() >= 5)
+        .collect();
+    let smooth = |col: usize| -> Vec<(f64, f64)> {
+        (0..rows.len())
+            .map(|i| {
+                let lo = i.saturating_sub(19);
+                (
+                    rows[i][0],
+                    rows[lo..=i].iter().map(|r| r[col]).sum::<f64>() / (i - lo + 1) as f64,
+                )
+            })
+            .collect()
+    };
+    wakesteer_sim::plot::panels_png(
+        png,
+        "environment steps",
+        &[
+            (
+                "r_power (farm power gain over the baseline)",
+                "r_power",
+                smooth(1),
+            ),
+            ("r_penalty", "points", smooth(2)),
+            ("Delta: max-to-max DEL increase", "points", smooth(4)),
+        ],
+    )
+}
+
 /// The box spec of a config.
 pub fn box_spec(cfg: &Config) -> BoxSpec {
     let e = &cfg.env;
@@ -405,6 +440,10 @@ pub fn train_steps(
     metrics.flush().map_err(|e| e.to_string())?;
     let policy = out.join("policy.bin");
     write_policy(cfg, config_text, &learners, global_step, &policy)?;
+    // Training curves; a missing font only costs the picture, never the run.
+    if let Err(e) = plot_metrics(&metrics_path, &out.join("training.png")) {
+        eprintln!("warning: no training.png: {e}");
+    }
     let (learning_secs, learning_steps) = learning_clock.map_or((0.0, 0), |(t, s0)| {
         (t.elapsed().as_secs_f64(), global_step - s0)
     });

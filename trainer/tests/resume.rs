@@ -65,5 +65,9 @@ fn resume_after_a_kill_continues_the_same_run() {
     let ca = std::fs::read_to_string(a.join("checkpoint/state.toml")).unwrap();
     let cb = std::fs::read_to_string(b.join("checkpoint/state.toml")).unwrap();
     assert_eq!(ca, cb, "last checkpoints differ");
+    // The training curves were drawn.
+    assert!(std::fs::metadata(a.join("training.png"))
+        .map(|m| m.len() > 1000)
+        .unwrap_or(false));
     let _ = std::fs::remove_dir_all(&root);
 }

@@ -13,17 +13,7 @@ fn shipped_surrogate_predicts_held_out_cases_within_its_stated_error() {
     let mut lines = text.lines();
     let cols: Vec<&str> = lines.next().unwrap().split(',').collect();
     let at = |n: &str| cols.iter().position(|c| *c == n).unwrap();
-    let feats = [
-        "ws_left",
-        "ws_right",
-        "ws_top",
-        "ws_bottom",
-        "ti_left",
-        "ti_right",
-        "ti_top",
-        "ti_bottom",
-        "yaw_deg",
-    ];
+    let feats = wakesteer_sim::loads::surrogate::FEATURE_NAMES;
     let (mut err_sum, mut n) = (0.0, 0);
     for line in lines {
         let v: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();

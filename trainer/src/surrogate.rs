@@ -75,17 +75,7 @@ fn read_csv(path: &Path) -> Result<(String, Data), String> {
             .position(|c| *c == name)
             .ok_or(format!("{}: no column {name}", path.display()))
     };
-    let feats = [
-        "ws_left",
-        "ws_right",
-        "ws_top",
-        "ws_bottom",
-        "ti_left",
-        "ti_right",
-        "ti_top",
-        "ti_bottom",
-        "yaw_deg",
-    ];
+    let feats = wakesteer_sim::loads::surrogate::FEATURE_NAMES;
     let fi: Vec<usize> = feats.iter().map(|f| idx(f)).collect::<Result<_, _>>()?;
     let (di, wi) = (idx("del_knm")?, idx("waked")?);
     let mut d = Data {

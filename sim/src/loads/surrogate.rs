@@ -14,6 +14,19 @@ use wakesteer_runtime::{Activation, ActorView, LayerView, Policy};
 /// Inputs: ws left, right, top, bottom (m/s), TI left, right, top, bottom, yaw (deg).
 pub const SURROGATE_INPUTS: usize = 9;
 
+/// The inputs' column names in load-case CSV files (`cases::CSV_HEADER`), in input order.
+pub const FEATURE_NAMES: [&str; SURROGATE_INPUTS] = [
+    "ws_left",
+    "ws_right",
+    "ws_top",
+    "ws_bottom",
+    "ti_left",
+    "ti_right",
+    "ti_top",
+    "ti_bottom",
+    "yaw_deg",
+];
+
 /// A loaded surrogate: the validated layers, copied out of the blob once, evaluated with the
 /// runtime's `LayerView::forward` (the same arithmetic as on the turbine).
 #[derive(Debug)]

@@ -10,7 +10,7 @@
 //! (`Arc<FarmModels>`) and be stepped in lock-step (agents' farm and baseline farm).
 
 use crate::mann::{self, MannParams};
-use crate::sensors::{sector_points, SectorInputs, SectorSensors};
+use crate::sensors::{sector_points, SectorInputs, SectorSensors, SlidingMean};
 use crate::turbine::{TurbineCurves, YawActuator, HUB_HEIGHT_M, ROTOR_DIAMETER_M};
 use crate::turbulence_box::{BoxGrid, TurbulenceBox};
 use crate::wake::{
@@ -179,7 +179,9 @@ pub struct TurbineState {
     vz_f: f64,
 }
 
-/// One simulated farm.
+/// One simulated farm (`Clone` copies the flow state and shares the box and the models: a
+/// developed farm can be cached and restarted from).
+#[derive(Clone)]
 pub struct Farm {
     cfg: FarmConfig,
     turb: Arc<TurbulenceBox>,
@@ -189,7 +191,9 @@ pub struct Farm {
     rings: Vec<VecDeque<Particle>>,
     sensors: Vec<SectorSensors>,
     sensor_pts: Vec<(f64, f64)>,
+    yaw_windows: Vec<SlidingMean>,
     small_std: f64,
+    wakes_arrived_at_s: Option<f64>,
 }
 
 impl Farm {
@@ -223,6 +227,8 @@ impl Farm {
             rings: vec![VecDeque::new(); n],
             sensors: vec![SectorSensors::new(window); n],
             sensor_pts: sector_points(),
+            yaw_windows: vec![SlidingMean::new(window); n],
+            wakes_arrived_at_s: None,
             cfg,
             turb,
             models,
@@ -231,7 +237,55 @@ impl Farm {
             small_std,
         };
         farm.update_turbines();
+        farm.check_wake_arrival();
         farm
+    }
+
+    /// When every upstream turbine's first wake particle had passed the most downstream
+    /// rotor (s of simulated time), or `None` while the wakes are still on their way. A
+    /// single turbine has no wake to wait for (0 s). Sensor and DEL windows that start after
+    /// this time hold developed flow only.
+    pub fn wakes_arrived_at_s(&self) -> Option<f64> {
+        self.wakes_arrived_at_s
+    }
+
+    /// The developed-flow spin-up: step at the current yaw offsets until the wakes have
+    /// passed the last rotor and one more sensor window (`sensor_window_s`) has gone by, so
+    /// that every 10-minute window ending now holds developed flow only. `each_step` runs
+    /// after every step with the farm and whether the wakes have arrived (a load recorder
+    /// records from then on). Returns the steps taken.
+    pub fn spin_up(&mut self, mut each_step: impl FnMut(&Farm, bool)) -> usize {
+        let mut steps = 0;
+        let window = self.cfg.sensor_window_s;
+        loop {
+            if let Some(t) = self.wakes_arrived_at_s {
+                if self.t_s >= t + window - 1e-9 {
+                    return steps;
+                }
+            }
+            self.step();
+            steps += 1;
+            each_step(self, self.wakes_arrived_at_s.is_some());
+        }
+    }
+
+    fn check_wake_arrival(&mut self) {
+        if self.wakes_arrived_at_s.is_some() {
+            return;
+        }
+        let x_last = self
+            .turbines
+            .iter()
+            .map(|t| t.x_m)
+            .fold(f64::NEG_INFINITY, f64::max);
+        let arrived = self
+            .turbines
+            .iter()
+            .zip(&self.rings)
+            .all(|(t, ring)| t.x_m >= x_last || ring.front().is_some_and(|p| p.x >= x_last));
+        if arrived {
+            self.wakes_arrived_at_s = Some(self.t_s);
+        }
     }
 
     /// The config.
@@ -274,21 +328,43 @@ impl Farm {
     /// DEL estimate per turbine (kNm) from the surrogate on the 10-minute sector averages and
     /// the current yaw offset: the in-the-loop load signal of the reward.
     pub fn del_estimates(&self, surrogate: &crate::loads::surrogate::DelSurrogate) -> Vec<f64> {
-        (0..self.turbines.len())
-            .map(|i| {
-                let x = crate::loads::surrogate::features(
-                    &self.sector_inputs(i),
-                    self.turbines[i].actuator.yaw_deg,
-                );
-                surrogate.predict(&x)
-            })
-            .collect()
+        let mut out = vec![0.0; self.turbines.len()];
+        self.del_estimates_into(surrogate, &mut out);
+        out
+    }
+
+    /// [`Farm::del_estimates`] into `out` (one per turbine), without allocating. The yaw input
+    /// is the yaw offset's mean over the same window as the sector statistics, as in the
+    /// surrogate's training data.
+    pub fn del_estimates_into(
+        &self,
+        surrogate: &crate::loads::surrogate::DelSurrogate,
+        out: &mut [f64],
+    ) {
+        for (i, o) in out.iter_mut().enumerate().take(self.turbines.len()) {
+            let x =
+                crate::loads::surrogate::features(&self.sector_inputs(i), self.window_yaw_deg(i));
+            *o = surrogate.predict(&x);
+        }
+    }
+
+    /// Mean yaw offset of turbine `i` over the sensor window, deg.
+    pub fn window_yaw_deg(&self, i: usize) -> f64 {
+        self.yaw_windows[i].mean()
+    }
+
+    /// Samples in the sensor windows (all turbines have the same).
+    pub fn sensor_window_len(&self) -> usize {
+        self.sensors.first().map_or(0, |s| s.len())
     }
 
     /// Empty the sector-sensor windows (start of a 10-minute analysis).
     pub fn clear_sensors(&mut self) {
         for s in &mut self.sensors {
             s.clear();
+        }
+        for w in &mut self.yaw_windows {
+            w.clear();
         }
     }
 
@@ -443,6 +519,8 @@ impl Farm {
                     .0 as f32;
             }
             self.sensors[i].push(&sensor_u);
+            let yaw_now = self.turbines[i].actuator.yaw_deg;
+            self.yaw_windows[i].push(yaw_now);
             let [_, v, w] = self.ambient(x, y, HUB_HEIGHT_M);
             let alpha = self.filter_alpha();
             let t = &mut self.turbines[i];
@@ -532,6 +610,7 @@ impl Farm {
         self.move_particles();
         self.t_s += dt;
         self.update_turbines();
+        self.check_wake_arrival();
     }
 
     /// Number of live wake particles per turbine.

@@ -142,3 +142,282 @@ pub fn panels_png(
     root.present().map_err(|e| e.to_string())?;
     Ok(())
 }
+
+/// One scatter panel: named point series, a 1:1 line and dashed +-`band` lines about it.
+pub struct ScatterPanel<'a> {
+    /// Title.
+    pub title: &'a str,
+    /// x label.
+    pub x_label: &'a str,
+    /// y label.
+    pub y_label: &'a str,
+    /// (legend, points) per series.
+    pub series: Vec<(String, Vec<(f64, f64)>)>,
+    /// Half-width of the band about y = x (0: none), in axis units.
+    pub band: f64,
+    /// The band is relative (y = x (1 +- band)) instead of absolute.
+    pub relative_band: bool,
+}
+
+/// Scatter panels side by side (model-vs-reference checks).
+pub fn scatter_png(path: &Path, panels: &[ScatterPanel<'_>]) -> Result<(), String> {
+    register_font()?;
+    let w = 620 * panels.len().max(1) as u32;
+    let root = BitMapBackend::new(path, (w, 600)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    for (area, p) in root
+        .split_evenly((1, panels.len().max(1)))
+        .iter()
+        .zip(panels)
+    {
+        let all = p.series.iter().flat_map(|s| s.1.iter());
+        let (lo, hi) = all.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), q| {
+            (a.min(q.0).min(q.1), b.max(q.0).max(q.1))
+        });
+        let (lo, hi) = if lo.is_finite() && hi > lo {
+            (lo, hi)
+        } else {
+            (0.0, 1.0)
+        };
+        let pad = 0.08 * (hi - lo);
+        let (lo, hi) = (lo - pad, hi + pad);
+        let mut c = ChartBuilder::on(area)
+            .caption(p.title, ("sans-serif", 18))
+            .margin(10)
+            .x_label_area_size(40)
+            .y_label_area_size(60)
+            .build_cartesian_2d(lo..hi, lo..hi)
+            .map_err(|e| e.to_string())?;
+        c.configure_mesh()
+            .x_desc(p.x_label)
+            .y_desc(p.y_label)
+            .draw()
+            .map_err(|e| e.to_string())?;
+        c.draw_series(LineSeries::new([(lo, lo), (hi, hi)], BLACK))
+            .map_err(|e| e.to_string())?;
+        if p.band > 0.0 {
+            for sgn in [-1.0, 1.0] {
+                let line: Vec<(f64, f64)> = (0..=20)
+                    .map(|k| {
+                        let x = lo + (hi - lo) * k as f64 / 20.0;
+                        let y = if p.relative_band {
+                            x * (1.0 + sgn * p.band)
+                        } else {
+                            x + sgn * p.band
+                        };
+                        (x, y)
+                    })
+                    .filter(|q| q.1 >= lo && q.1 <= hi)
+                    .collect();
+                c.draw_series(DashedLineSeries::new(
+                    line,
+                    6,
+                    4,
+                    RGBColor(120, 120, 120).into(),
+                ))
+                .map_err(|e| e.to_string())?;
+            }
+        }
+        for (k, (name, pts)) in p.series.iter().enumerate() {
+            let col = colour(k);
+            c.draw_series(pts.iter().map(|&q| Circle::new(q, 5, col.filled())))
+                .map_err(|e| e.to_string())?
+                .label(name.as_str())
+                .legend(move |(x, y)| Circle::new((x + 8, y), 5, col.filled()));
+        }
+        c.configure_series_labels()
+            .position(SeriesLabelPosition::UpperLeft)
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 14))
+            .draw()
+            .map_err(|e| e.to_string())?;
+    }
+    root.present().map_err(|e| e.to_string())?;
+    Ok(())
+}
+
+/// One line panel: named series (colour index, dashed?), horizontal reference lines and a
+/// shaded x range (the analysis region).
+pub struct LinePanel<'a> {
+    /// Title.
+    pub title: &'a str,
+    /// y label.
+    pub y_label: &'a str,
+    /// (legend, colour index, dashed, points).
+    pub series: Vec<(String, usize, bool, Vec<(f64, f64)>)>,
+    /// (legend, y) horizontal lines, drawn red.
+    pub hlines: Vec<(String, f64)>,
+    /// Shaded x range.
+    pub shade: Option<(f64, f64)>,
+}
+
+/// Stacked line panels with legends, sharing one x label.
+pub fn line_panels_png(path: &Path, x_label: &str, panels: &[LinePanel<'_>]) -> Result<(), String> {
+    register_font()?;
+    let h = 280 * panels.len().max(1) as u32;
+    let root = BitMapBackend::new(path, (1200, h)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    for (area, p) in root
+        .split_evenly((panels.len().max(1), 1))
+        .iter()
+        .zip(panels)
+    {
+        let xs = p.series.iter().flat_map(|s| s.3.iter().map(|q| q.0));
+        let (x0, x1) = xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+            (a.min(x), b.max(x))
+        });
+        let (x0, x1) = if x0.is_finite() && x1 > x0 {
+            (x0, x1)
+        } else {
+            (0.0, 1.0)
+        };
+        let ys = p
+            .series
+            .iter()
+            .flat_map(|s| s.3.iter().map(|q| q.1))
+            .chain(p.hlines.iter().map(|h| h.1));
+        let (lo, hi) = ys.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| {
+            (a.min(y), b.max(y))
+        });
+        let (lo, hi) = if lo.is_finite() && hi > lo {
+            (lo, hi)
+        } else {
+            (lo.min(0.0) - 1.0, hi.max(0.0) + 1.0)
+        };
+        let pad = 0.06 * (hi - lo);
+        let (lo, hi) = (lo - pad, hi + pad);
+        let mut c = ChartBuilder::on(area)
+            .caption(p.title, ("sans-serif", 18))
+            .margin(8)
+            .x_label_area_size(32)
+            .y_label_area_size(64)
+            .build_cartesian_2d(x0..x1, lo..hi)
+            .map_err(|e| e.to_string())?;
+        c.configure_mesh()
+            .x_desc(x_label)
+            .y_desc(p.y_label)
+            .draw()
+            .map_err(|e| e.to_string())?;
+        if let Some((a, b)) = p.shade {
+            c.draw_series(std::iter::once(Rectangle::new(
+                [(a.max(x0), lo), (b.min(x1), hi)],
+                RGBColor(230, 230, 230).filled(),
+            )))
+            .map_err(|e| e.to_string())?;
+        }
+        for (name, k, dashed, pts) in &p.series {
+            let col = colour(*k);
+            let legend = move |(x, y): (i32, i32)| PathElement::new([(x, y), (x + 18, y)], col);
+            if *dashed {
+                c.draw_series(DashedLineSeries::new(pts.iter().cloned(), 5, 4, col.into()))
+                    .map_err(|e| e.to_string())?
+                    .label(name.as_str())
+                    .legend(legend);
+            } else {
+                c.draw_series(LineSeries::new(pts.iter().cloned(), col))
+                    .map_err(|e| e.to_string())?
+                    .label(name.as_str())
+                    .legend(legend);
+            }
+        }
+        for (name, y) in &p.hlines {
+            c.draw_series(LineSeries::new([(x0, *y), (x1, *y)], RED.stroke_width(2)))
+                .map_err(|e| e.to_string())?
+                .label(name.as_str())
+                .legend(|(x, y)| PathElement::new([(x, y), (x + 18, y)], RED.stroke_width(2)));
+        }
+        c.configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 13))
+            .draw()
+            .map_err(|e| e.to_string())?;
+    }
+    root.present().map_err(|e| e.to_string())?;
+    Ok(())
+}
+
+/// One histogram panel: values binned into `bins`, vertical lines (legend, x, colour index;
+/// colour 99 is red).
+pub struct HistPanel<'a> {
+    /// Title.
+    pub title: &'a str,
+    /// x label.
+    pub x_label: &'a str,
+    /// Values.
+    pub values: Vec<f64>,
+    /// Bins.
+    pub bins: usize,
+    /// (legend, x, colour index) vertical lines.
+    pub vlines: Vec<(String, f64, usize)>,
+}
+
+/// Histogram panels side by side.
+pub fn histogram_png(path: &Path, panels: &[HistPanel<'_>]) -> Result<(), String> {
+    register_font()?;
+    let w = 620 * panels.len().max(1) as u32;
+    let root = BitMapBackend::new(path, (w, 480)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    for (area, p) in root
+        .split_evenly((1, panels.len().max(1)))
+        .iter()
+        .zip(panels)
+    {
+        let xs = p.values.iter().copied().chain(p.vlines.iter().map(|v| v.1));
+        let (lo, hi) = xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+            (a.min(x), b.max(x))
+        });
+        let (lo, hi) = if lo.is_finite() && hi > lo {
+            (lo, hi)
+        } else {
+            (lo.min(0.0) - 1.0, hi.max(0.0) + 1.0)
+        };
+        let bins = p.bins.max(1);
+        let width = (hi - lo) / bins as f64;
+        let mut counts = vec![0usize; bins];
+        for &v in &p.values {
+            let k = (((v - lo) / width) as usize).min(bins - 1);
+            counts[k] += 1;
+        }
+        let n = p.values.len().max(1) as f64;
+        let top = counts.iter().copied().max().unwrap_or(1) as f64 / n * 1.1;
+        let mut c = ChartBuilder::on(area)
+            .caption(p.title, ("sans-serif", 18))
+            .margin(10)
+            .x_label_area_size(40)
+            .y_label_area_size(60)
+            .build_cartesian_2d(lo..hi, 0.0..top.max(1e-6))
+            .map_err(|e| e.to_string())?;
+        c.configure_mesh()
+            .x_desc(p.x_label)
+            .y_desc("fraction of steps")
+            .draw()
+            .map_err(|e| e.to_string())?;
+        c.draw_series(counts.iter().enumerate().map(|(k, &cnt)| {
+            let a = lo + k as f64 * width;
+            Rectangle::new(
+                [(a, 0.0), (a + width, cnt as f64 / n)],
+                colour(0).mix(0.6).filled(),
+            )
+        }))
+        .map_err(|e| e.to_string())?;
+        for (name, x, k) in &p.vlines {
+            let col = if *k == 99 { RED } else { colour(*k) };
+            c.draw_series(LineSeries::new([(*x, 0.0), (*x, top)], col.stroke_width(2)))
+                .map_err(|e| e.to_string())?
+                .label(name.as_str())
+                .legend(move |(x, y)| PathElement::new([(x, y), (x + 18, y)], col.stroke_width(2)));
+        }
+        c.configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 13))
+            .draw()
+            .map_err(|e| e.to_string())?;
+    }
+    root.present().map_err(|e| e.to_string())?;
+    Ok(())
+}

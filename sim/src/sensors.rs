@@ -129,3 +129,63 @@ impl SectorSensors {
         out
     }
 }
+
+/// Sliding mean of one scalar (the yaw offset over the sensor window), with the same
+/// occasional re-summation as [`SectorSensors`] so the running sum carries no drift.
+#[derive(Clone, Debug)]
+pub struct SlidingMean {
+    buf: Vec<f64>,
+    head: usize,
+    filled: usize,
+    sum: f64,
+    since_resum: usize,
+}
+
+impl SlidingMean {
+    /// A window of `window` samples.
+    pub fn new(window: usize) -> Self {
+        SlidingMean {
+            buf: vec![0.0; window.max(1)],
+            head: 0,
+            filled: 0,
+            sum: 0.0,
+            since_resum: 0,
+        }
+    }
+
+    /// Forget all samples.
+    pub fn clear(&mut self) {
+        self.head = 0;
+        self.filled = 0;
+        self.sum = 0.0;
+        self.since_resum = 0;
+    }
+
+    /// Add one sample.
+    pub fn push(&mut self, x: f64) {
+        let n = self.buf.len();
+        if self.filled == n {
+            self.sum -= self.buf[self.head];
+        } else {
+            self.filled += 1;
+        }
+        self.buf[self.head] = x;
+        self.sum += x;
+        self.head = (self.head + 1) % n;
+        self.since_resum += 1;
+        if self.since_resum >= 4 * n {
+            self.since_resum = 0;
+            let first = (self.head + n - self.filled) % n;
+            self.sum = (0..self.filled).map(|k| self.buf[(first + k) % n]).sum();
+        }
+    }
+
+    /// Mean over the window (0 while empty).
+    pub fn mean(&self) -> f64 {
+        if self.filled == 0 {
+            0.0
+        } else {
+            self.sum / self.filled as f64
+        }
+    }
+}

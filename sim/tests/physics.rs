@@ -235,3 +235,43 @@ fn same_seed_same_output_and_lock_step_farms_share_the_box() {
 fn bytemuck_bits(v: &[f32]) -> Vec<u32> {
     v.iter().map(|x| x.to_bits()).collect()
 }
+
+#[test]
+fn spin_up_waits_for_the_wakes_at_the_last_rotor_and_one_window_more() {
+    let cfg = FarmConfig::paper(6.0);
+    let x_last = cfg.turbines_xy_m[2].0;
+    let models = Arc::new(FarmModels::new(&cfg, 1));
+    let mut farm = Farm::new(cfg.clone(), test_box(), models.clone());
+    assert_eq!(farm.wakes_arrived_at_s(), None);
+    let mut first_recorded = None;
+    let steps = farm.spin_up(|f, arrived| {
+        if arrived && first_recorded.is_none() {
+            first_recorded = Some(f.time_s());
+        }
+    });
+    let t_arr = farm.wakes_arrived_at_s().expect("wakes arrived");
+    // Particles travel at about the mean speed (slowed a little by the deficit).
+    let transit = x_last / cfg.ws_ms;
+    assert!(
+        t_arr >= 0.9 * transit && t_arr <= 1.5 * transit,
+        "{t_arr} vs {transit}"
+    );
+    assert_eq!(first_recorded, Some(t_arr));
+    assert!((farm.time_s() - (t_arr + cfg.sensor_window_s)).abs() < 1e-9);
+    assert_eq!(steps as f64 * cfg.dt_s, farm.time_s());
+    assert_eq!(farm.sensor_window_len(), 600);
+    // A farm of one turbine has nothing to wait for; a clone continues identically.
+    let mut one = FarmConfig::paper(6.0);
+    one.turbines_xy_m.truncate(1);
+    let single = Farm::new(one.clone(), test_box(), Arc::new(FarmModels::new(&one, 1)));
+    assert_eq!(single.wakes_arrived_at_s(), Some(0.0));
+    let mut copy = farm.clone();
+    for _ in 0..50 {
+        farm.step();
+        copy.step();
+    }
+    assert_eq!(
+        farm.farm_power_kw().to_bits(),
+        copy.farm_power_kw().to_bits()
+    );
+}

@@ -54,6 +54,17 @@ impl DeltaMax {
     }
 }
 
+/// Where the reward's DEL (and so Delta) comes from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DelEstimator {
+    /// The sector-averaged neural surrogate (the paper's choice; about 1 us per turbine).
+    Surrogate,
+    /// 10-minute sliding-window rainflow DEL of the simulated blade-root flapwise moment of
+    /// every turbine of both farms (the paper's Fig. 4a estimator, in the loop).
+    Rainflow,
+}
+
 /// The environment.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -96,8 +107,11 @@ pub struct EnvConfig {
     pub box_cache: String,
     /// Reset all yaw offsets to 0 every this many control steps of each environment.
     pub reset_interval: usize,
-    /// Control steps simulated before an episode's first observation (wakes established).
+    /// Control steps at zero yaw that fill the observation windows before an episode's first
+    /// action, after the developed-flow spin-up (`docs/trainer.md`).
     pub warmup_steps: usize,
+    /// The reward's DEL estimator.
+    pub del_estimator: DelEstimator,
 }
 
 impl Default for EnvConfig {
@@ -123,6 +137,7 @@ impl Default for EnvConfig {
             box_cache: "boxes".into(),
             reset_interval: 1000,
             warmup_steps: 30,
+            del_estimator: DelEstimator::Surrogate,
         }
     }
 }
@@ -282,5 +297,10 @@ mod tests {
         assert!(Config::from_toml("[env]\ncontrol_interval_s = 2.5").is_err());
         assert_eq!(DeltaMax::parse("10").unwrap().pct(), Some(10.0));
         assert!(DeltaMax::parse("ten").is_err());
+        assert_eq!(c.env.del_estimator, DelEstimator::Surrogate);
+        let c = Config::from_toml("[env]\ndel_estimator = \"rainflow\"").unwrap();
+        assert_eq!(c.env.del_estimator, DelEstimator::Rainflow);
+        let e = Config::from_toml("[env]\ndel_estimator = \"hawc2\"").unwrap_err();
+        assert!(e.contains("hawc2") || e.contains("del_estimator"), "{e}");
     }
 }

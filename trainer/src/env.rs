@@ -3,11 +3,15 @@
 //! the agents' farm and a greedy baseline farm (all yaw 0) on the same turbulence box are
 //! stepped in lock-step, and all agents share one reward (`reward.rs`).
 //!
+//! Episodes start from developed flow ([`FarmEnv::developed`]): wakes through the farm and a
+//! whole 10-minute DEL window of developed flow before the first action, so Delta starts at
+//! 0 instead of carrying the wake-arrival transient.
+//!
 //! Observations go through the runtime's own `ObservationWindows` and scaling, with the
 //! header that `trainer export` writes into the blob, so the policy sees in training exactly
 //! what it sees on the turbine.
 
-use crate::config::{ActionMode, EnvConfig};
+use crate::config::{ActionMode, DelEstimator, EnvConfig};
 use crate::reward::{reward, Reward};
 use std::sync::Arc;
 use wakesteer_export::runtime::blob::BlobHeader;
@@ -15,6 +19,7 @@ use wakesteer_export::runtime::observation::wrap_180;
 use wakesteer_export::runtime::{ObservationWindows, OBS_DIM};
 use wakesteer_export::{paper_header, Provenance};
 use wakesteer_sim::loads::surrogate::DelSurrogate;
+use wakesteer_sim::loads::FarmLoads;
 use wakesteer_sim::{Farm, FarmConfig, FarmModels, TurbulenceBox};
 
 /// The blob header (controller settings and observation scaling) for an environment config.
@@ -50,6 +55,30 @@ pub fn farm_config(cfg: &EnvConfig) -> FarmConfig {
     f
 }
 
+/// DEL estimates of one estimator for both farms at one control step.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct DelPair {
+    /// Per turbine, agents' farm, kNm.
+    pub agent: Vec<f64>,
+    /// Per turbine, baseline farm, kNm.
+    pub baseline: Vec<f64>,
+    /// Max-to-max increase, percent points.
+    pub delta_pct: f64,
+}
+
+impl DelPair {
+    fn new(agent: Vec<f64>, baseline: Vec<f64>) -> Self {
+        let max = |v: &[f64]| v.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        let (a, b) = (max(&agent), max(&baseline));
+        let delta_pct = if b > 0.0 { 100.0 * (a / b - 1.0) } else { 0.0 };
+        DelPair {
+            agent,
+            baseline,
+            delta_pct,
+        }
+    }
+}
+
 /// What one control step returns.
 #[derive(Clone, Debug)]
 pub struct StepResult {
@@ -61,15 +90,83 @@ pub struct StepResult {
     pub power_agent_kw: f64,
     /// Mean farm power over the interval, baseline farm, kW.
     pub power_baseline_kw: f64,
-    /// DEL estimate per turbine, agents' farm, kNm.
+    /// DEL per turbine from the reward's estimator, agents' farm, kNm.
     pub del_agent: Vec<f64>,
-    /// DEL estimate per turbine, baseline farm, kNm.
+    /// DEL per turbine from the reward's estimator, baseline farm, kNm.
     pub del_baseline: Vec<f64>,
+    /// The surrogate's estimates (always computed).
+    pub surrogate: DelPair,
+    /// Sliding-window rainflow DELs, when the environment simulates the loads.
+    pub rainflow: Option<DelPair>,
     /// The episode was cut here by the reset interval (bootstrap, not terminal).
     pub truncated: bool,
 }
 
-/// One environment: agents' farm + baseline farm on one box.
+/// Why a control step could not give a reward.
+#[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum EnvError {
+    /// A DEL estimate was NaN or infinite (a broken surrogate file or a diverged flow): a
+    /// silent zero penalty would teach the agents that anything goes.
+    NonFiniteDel {
+        /// "surrogate" or "rainflow".
+        estimator: &'static str,
+        /// "agents" or "baseline".
+        farm: &'static str,
+        /// Turbine.
+        turbine: usize,
+        /// The value.
+        value: f64,
+    },
+}
+
+impl std::fmt::Display for EnvError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            EnvError::NonFiniteDel {
+                estimator,
+                farm,
+                turbine,
+                value,
+            } => write!(
+                f,
+                "non-finite DEL from the {estimator} for turbine {turbine} of the {farm} farm ({value}); \
+                 check the surrogate file (sim surrogate-check) and the inflow"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for EnvError {}
+
+impl From<EnvError> for String {
+    fn from(e: EnvError) -> String {
+        e.to_string()
+    }
+}
+
+fn check_finite(v: &[f64], estimator: &'static str, farm: &'static str) -> Result<(), EnvError> {
+    match v.iter().position(|x| !x.is_finite()) {
+        None => Ok(()),
+        Some(turbine) => Err(EnvError::NonFiniteDel {
+            estimator,
+            farm,
+            turbine,
+            value: v[turbine],
+        }),
+    }
+}
+
+/// The simulated flapwise loads of both farms (the rainflow estimator).
+#[derive(Clone)]
+struct LoadPair {
+    agent: FarmLoads,
+    baseline: FarmLoads,
+}
+
+/// One environment: agents' farm + baseline farm on one box. `Clone` copies the flow state
+/// (the box and models are shared): the trainer caches a developed environment per box.
+#[derive(Clone)]
 pub struct FarmEnv {
     cfg: EnvConfig,
     header: BlobHeader,
@@ -77,16 +174,39 @@ pub struct FarmEnv {
     baseline: Farm,
     windows: Vec<ObservationWindows>,
     surrogate: Arc<DelSurrogate>,
+    loads: Option<Box<LoadPair>>,
     steps_since_reset: usize,
+    spin_up_steps: usize,
+    last_obs: Vec<[f32; OBS_DIM]>,
 }
 
 impl FarmEnv {
-    /// An environment on `turb` (shared with nothing else being written).
+    /// An environment on fresh farms (t = 0, no wakes yet) on `turb`; the rainflow loads are
+    /// simulated when the config's estimator is `rainflow`. Training and evaluation use
+    /// [`FarmEnv::developed`].
     pub fn new(
         cfg: &EnvConfig,
         turb: Arc<TurbulenceBox>,
         models: Arc<FarmModels>,
         surrogate: Arc<DelSurrogate>,
+    ) -> Self {
+        Self::with_loads(
+            cfg,
+            turb,
+            models,
+            surrogate,
+            cfg.del_estimator == DelEstimator::Rainflow,
+        )
+    }
+
+    /// As [`FarmEnv::new`], simulating the blade loads of both farms if `loads` (evaluation
+    /// reports the rainflow DEL whatever the reward uses).
+    pub fn with_loads(
+        cfg: &EnvConfig,
+        turb: Arc<TurbulenceBox>,
+        models: Arc<FarmModels>,
+        surrogate: Arc<DelSurrogate>,
+        loads: bool,
     ) -> Self {
         let fc = farm_config(cfg);
         let header = header_for(
@@ -99,17 +219,74 @@ impl FarmEnv {
                 delta_max_pct: None,
             },
         );
+        let n = cfg.n_turbines;
+        let new_loads = || FarmLoads::new(n, fc.sensor_window_s, fc.dt_s);
         FarmEnv {
+            loads: loads.then(|| {
+                Box::new(LoadPair {
+                    agent: new_loads(),
+                    baseline: new_loads(),
+                })
+            }),
             agents: Farm::new(fc.clone(), turb.clone(), models.clone()),
             baseline: Farm::new(fc, turb, models),
-            windows: (0..cfg.n_turbines)
+            windows: (0..n)
                 .map(|_| ObservationWindows::new(cfg.window_len))
                 .collect(),
             cfg: cfg.clone(),
             header,
             surrogate,
             steps_since_reset: 0,
+            spin_up_steps: 0,
+            last_obs: vec![[0.0; OBS_DIM]; n],
         }
+    }
+
+    /// The developed-flow protocol (`docs/trainer.md`): both farms spun up at zero yaw until
+    /// the wakes have passed the last rotor and one more 10-minute window has gone by (loads
+    /// recorded from the wakes' arrival), so no DEL window holds the wake-arrival transient.
+    /// Both farms are identical then; the baseline is a copy of the spun-up agents' farm.
+    pub fn developed(
+        cfg: &EnvConfig,
+        turb: Arc<TurbulenceBox>,
+        models: Arc<FarmModels>,
+        surrogate: Arc<DelSurrogate>,
+        loads: bool,
+    ) -> Self {
+        let mut env = Self::with_loads(cfg, turb, models, surrogate, loads);
+        let mut rec = env.loads.as_ref().map(|l| l.agent.clone());
+        env.spin_up_steps = env.agents.spin_up(|f, arrived| {
+            if let (Some(r), true) = (rec.as_mut(), arrived) {
+                r.record(f);
+            }
+        });
+        env.baseline = env.agents.clone();
+        if let (Some(l), Some(r)) = (env.loads.as_mut(), rec) {
+            l.baseline = r.clone();
+            l.agent = r;
+        }
+        env
+    }
+
+    /// Flow steps (`sim_dt_s`) the developed-flow spin-up took.
+    pub fn spin_up_steps(&self) -> usize {
+        self.spin_up_steps
+    }
+
+    /// True if the environment simulates the blade loads (rainflow DEL).
+    pub fn has_loads(&self) -> bool {
+        self.loads.is_some()
+    }
+
+    /// Samples in each turbine's rainflow window, agents' and baseline farm (None without
+    /// loads).
+    pub fn load_window_samples(&self) -> Option<(Vec<usize>, Vec<usize>)> {
+        self.loads.as_ref().map(|l| {
+            (
+                l.agent.windows().iter().map(|w| w.len()).collect(),
+                l.baseline.windows().iter().map(|w| w.len()).collect(),
+            )
+        })
     }
 
     /// The agents' farm (for evaluation output).
@@ -136,7 +313,17 @@ impl FarmEnv {
         (ws, (r + d).rem_euclid(360.0))
     }
 
+    /// The latest observation per agent (the one `reset` or the last `step` returned).
+    pub fn observation(&self) -> Vec<[f32; OBS_DIM]> {
+        self.last_obs.clone()
+    }
+
     fn observe(&mut self) -> Vec<[f32; OBS_DIM]> {
+        self.last_obs = self.observe_now();
+        self.last_obs.clone()
+    }
+
+    fn observe_now(&mut self) -> Vec<[f32; OBS_DIM]> {
         let (ws, wd) = Self::global_wind(&self.agents);
         let yaws: Vec<f64> = self
             .agents
@@ -154,6 +341,24 @@ impl FarmEnv {
             .collect()
     }
 
+    /// Advance both farms (and their loads) by one control interval; returns the mean farm
+    /// powers over it, kW.
+    fn advance(&mut self) -> (f64, f64) {
+        let sub = (self.cfg.control_interval_s / self.cfg.sim_dt_s).round() as usize;
+        let (mut pa, mut pb) = (0.0, 0.0);
+        for _ in 0..sub {
+            self.agents.step();
+            self.baseline.step();
+            if let Some(l) = self.loads.as_mut() {
+                l.agent.record(&self.agents);
+                l.baseline.record(&self.baseline);
+            }
+            pa += self.agents.farm_power_kw() / sub as f64;
+            pb += self.baseline.farm_power_kw() / sub as f64;
+        }
+        (pa, pb)
+    }
+
     /// Reset to zero yaw (the flow goes on), empty the observation windows; returns the first
     /// observation after `warmup_steps` control intervals at zero yaw.
     pub fn reset(&mut self) -> Vec<[f32; OBS_DIM]> {
@@ -164,12 +369,8 @@ impl FarmEnv {
             w.clear();
         }
         self.steps_since_reset = 0;
-        let sub = (self.cfg.control_interval_s / self.cfg.sim_dt_s).round() as usize;
         for _ in 0..self.cfg.warmup_steps.saturating_sub(1) {
-            for _ in 0..sub {
-                self.agents.step();
-                self.baseline.step();
-            }
+            self.advance();
             self.observe();
         }
         self.observe()
@@ -192,7 +393,7 @@ impl FarmEnv {
     }
 
     /// One control interval with one action per agent.
-    pub fn step(&mut self, actions: &[f32]) -> StepResult {
+    pub fn step(&mut self, actions: &[f32]) -> Result<StepResult, EnvError> {
         let setpoints: Vec<f64> = (0..self.cfg.n_turbines)
             .map(|i| self.setpoint(i, actions.get(i).copied().unwrap_or(0.0)))
             .collect();
@@ -201,29 +402,48 @@ impl FarmEnv {
 
     /// One control interval with yaw-offset setpoints (deg) for the agents' farm (evaluation
     /// through the runtime, which produces setpoints itself).
-    pub fn step_setpoints(&mut self, setpoints: &[f64]) -> StepResult {
+    pub fn step_setpoints(&mut self, setpoints: &[f64]) -> Result<StepResult, EnvError> {
         self.agents.set_yaw_setpoints(setpoints);
-        let sub = (self.cfg.control_interval_s / self.cfg.sim_dt_s).round() as usize;
-        let (mut pa, mut pb) = (0.0, 0.0);
-        for _ in 0..sub {
-            self.agents.step();
-            self.baseline.step();
-            pa += self.agents.farm_power_kw() / sub as f64;
-            pb += self.baseline.farm_power_kw() / sub as f64;
-        }
-        let del_agent = self.agents.del_estimates(&self.surrogate);
-        let del_baseline = self.baseline.del_estimates(&self.surrogate);
-        let r = reward(pa, pb, &del_agent, &del_baseline, self.cfg.delta_max.pct());
+        let (pa, pb) = self.advance();
+        let surrogate = DelPair::new(
+            self.agents.del_estimates(&self.surrogate),
+            self.baseline.del_estimates(&self.surrogate),
+        );
+        check_finite(&surrogate.agent, "surrogate", "agents")?;
+        check_finite(&surrogate.baseline, "surrogate", "baseline")?;
+        let rainflow = match self.loads.as_mut() {
+            Some(l) => {
+                let p = DelPair::new(l.agent.dels(), l.baseline.dels());
+                check_finite(&p.agent, "rainflow", "agents")?;
+                check_finite(&p.baseline, "rainflow", "baseline")?;
+                Some(p)
+            }
+            None => None,
+        };
+        let used = match (self.cfg.del_estimator, &rainflow) {
+            (DelEstimator::Rainflow, Some(r)) => r,
+            _ => &surrogate,
+        };
+        let r = reward(
+            pa,
+            pb,
+            &used.agent,
+            &used.baseline,
+            self.cfg.delta_max.pct(),
+        );
+        let (del_agent, del_baseline) = (used.agent.clone(), used.baseline.clone());
         self.steps_since_reset += 1;
         let truncated = self.steps_since_reset >= self.cfg.reset_interval;
-        StepResult {
+        Ok(StepResult {
             obs: self.observe(),
             reward: r,
             power_agent_kw: pa,
             power_baseline_kw: pb,
             del_agent,
             del_baseline,
+            surrogate,
+            rainflow,
             truncated,
-        }
+        })
     }
 }

@@ -5,8 +5,8 @@
 //! (a synthetic SCADA trace with faults, for replaying a policy on the firmware), and
 //! `surrogate fit` (the DEL surrogate, tch).
 
-use wakesteer_trainer::config::{Config, DeltaMax};
-use wakesteer_trainer::{eval, surrogate, train};
+use wakesteer_trainer::config::{Config, DelEstimator, DeltaMax};
+use wakesteer_trainer::{bench, eval, surrogate, train};
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -77,6 +77,12 @@ enum Command {
         /// Environment steps timed after learning starts.
         #[arg(long, default_value_t = 3000)]
         steps: usize,
+        /// Environment steps timed per DEL estimator (single environment, no updates).
+        #[arg(long, default_value_t = 200)]
+        env_steps: usize,
+        /// Skip the training throughput with the rainflow estimator.
+        #[arg(long)]
+        no_rainflow_training: bool,
     },
     /// Write a policy blob for the runtime.
     Export {
@@ -133,9 +139,25 @@ enum SurrogateCommand {
         /// Held-out cases with predictions (CSV).
         #[arg(long)]
         holdout_out: Option<PathBuf>,
-        /// Adam epochs (full batch; 400 stops before the net over-fits 192 cases).
-        #[arg(long, default_value_t = 400)]
+        /// Adam epochs (full batch).
+        #[arg(long, default_value_t = 3000)]
         epochs: usize,
+        /// Hidden width of the two hidden layers (64: about 1.2 us per turbine in the loop).
+        #[arg(long, default_value_t = 64)]
+        hidden: i64,
+        /// Adam learning rate.
+        #[arg(long, default_value_t = 2e-3)]
+        lr: f64,
+        /// Minimise the absolute instead of the relative error.
+        #[arg(long)]
+        absolute_loss: bool,
+        /// Adam weight decay.
+        #[arg(long, default_value_t = 0.0)]
+        weight_decay: f64,
+        /// Rows recorded by `sim surrogate-check --rows-out`: also report the new network's
+        /// Delta agreement where the reward uses it (no simulation).
+        #[arg(long)]
+        check_rows: Option<PathBuf>,
         /// Seed.
         #[arg(long, default_value_t = 1)]
         seed: u64,
@@ -180,30 +202,48 @@ fn run(cli: Cli) -> Result<(), String> {
             println!("wrote {}", run.join("training.png").display());
             Ok(())
         }
-        Command::Bench { config, steps } => {
-            let (mut cfg, _) = Config::load(&config)?;
+        Command::Bench {
+            config,
+            steps,
+            env_steps,
+            no_rainflow_training,
+        } => {
+            let (cfg, _) = Config::load(&config)?;
             let full = cfg.train.total_steps;
-            // Learning starts after one batch's worth of steps, so the timed part has updates;
-            // two boxes stand in for the pool (throughput does not depend on which box).
-            cfg.sac.learning_starts = cfg.sac.batch_size.max(cfg.env.n_env);
-            cfg.env.box_pool = cfg.env.box_pool.min(2);
-            let out = std::env::temp_dir().join(format!("wakesteer-bench-{}", std::process::id()));
-            let o =
-                train::train_steps(&cfg, "bench", &out, cfg.sac.learning_starts + steps, false)?;
-            let _ = std::fs::remove_dir_all(&out);
-            let sps = o.learning_steps as f64 / o.learning_secs;
+            let est = cfg.env.del_estimator;
+            let sps = bench::training_steps_per_s(&cfg, steps)?;
             println!(
-                "trainer bench ({}: {} agents x {} envs, batch {}, {} update(s) per vector step): {sps:.1} environment steps/s with updates",
+                "trainer bench ({}: {} agents x {} envs, batch {}, {} update(s) per vector step, DEL from the {:?}): {sps:.1} environment steps/s with updates",
                 config.display(),
                 cfg.env.n_turbines,
                 cfg.env.n_env,
                 cfg.sac.batch_size,
-                cfg.train.updates_per_step
+                cfg.train.updates_per_step,
+                est
             );
             println!(
                 "  projected wall time of the full run ({full} steps): {:.1} min",
                 full as f64 / sps / 60.0
             );
+            // The DEL estimators, same run: one environment step on one thread, then training.
+            let sur = bench::env_step_cpu_s(&cfg, DelEstimator::Surrogate, env_steps)?;
+            let rf = bench::env_step_cpu_s(&cfg, DelEstimator::Rainflow, env_steps)?;
+            println!(
+                "  one environment step (both farms, 10 s, DELs, reward), CPU: surrogate {:.2} ms, rainflow {:.2} ms ({:.1}x the surrogate)",
+                sur * 1e3,
+                rf * 1e3,
+                rf / sur
+            );
+            if !no_rainflow_training && est != DelEstimator::Rainflow {
+                let mut c = cfg.clone();
+                c.env.del_estimator = DelEstimator::Rainflow;
+                let sps_rf = bench::training_steps_per_s(&c, steps)?;
+                println!(
+                    "  training with del_estimator = \"rainflow\": {sps_rf:.1} environment steps/s ({:.2}x the surrogate's), full run {:.1} min",
+                    sps_rf / sps,
+                    full as f64 / sps_rf / 60.0
+                );
+            }
             Ok(())
         }
         Command::Eval {
@@ -215,11 +255,17 @@ fn run(cli: Cli) -> Result<(), String> {
         } => {
             let run = resolve_run(run)?;
             let (cfg, _) = Config::load(&run.join("config.toml"))?;
-            let turb = match box_file {
-                Some(p) => wakesteer_sim::TurbulenceBox::open(&p, true)
-                    .map_err(|e| e.to_string())?
-                    .shared(),
-                None => train::pool_box(&cfg, box_seed)?,
+            let (turb, seed_used) = match box_file {
+                Some(p) => (
+                    wakesteer_sim::TurbulenceBox::open(&p, true)
+                        .map_err(|e| e.to_string())?
+                        .shared(),
+                    None,
+                ),
+                None => {
+                    eval::check_unseen_box(&cfg, box_seed)?;
+                    (train::pool_box(&cfg, box_seed)?, Some(box_seed))
+                }
             };
             let out = run.join(format!("eval-box{box_seed}"));
             let s = eval::evaluate(
@@ -230,36 +276,16 @@ fn run(cli: Cli) -> Result<(), String> {
                 analysis_from,
                 &out,
             )?;
-            let lim = cfg
-                .env
-                .delta_max
-                .pct()
-                .map_or("none".into(), |d| format!("{d} %"));
-            let mut table = format!(
-                "# Evaluation of {}\n\nUnseen box (seed {box_seed}), {duration} s from zero yaw, analysis from {analysis_from} s; \
-                 the exported policy runs through runtime-nostd; DELs are the surrogate's estimates.\n\n\
-                 | quantity | value |\n|---|---|\n| mean farm power gain over the greedy baseline | {:+.2} % |\n",
-                run.display(),
-                100.0 * s.power_gain
-            );
-            for (i, (d, y)) in s.del_change.iter().zip(&s.mean_yaw_deg).enumerate() {
-                table.push_str(&format!(
-                    "| turbine {i}: mean yaw / DEL change | {y:+.1} deg / {:+.1} % |\n",
-                    100.0 * d
-                ));
-            }
-            table.push_str(&format!(
-                "| max-to-max DEL increase (mean) | {:+.1} points |\n| fraction of the analysis region within Delta_max ({lim}) | {:.0} % |\n",
-                s.delta_pct_mean,
-                100.0 * s.within_limit
-            ));
+            let table = s.markdown(&run, seed_used, duration, analysis_from, &cfg);
             std::fs::write(out.join("summary.md"), &table).map_err(|e| e.to_string())?;
             print!("{table}");
             println!(
-                "\nwrote {}, {} and {}",
+                "\nwrote {}, {}, {}, {} and {}",
                 out.join("summary.md").display(),
                 out.join("timeseries.csv").display(),
-                out.join("eval.png").display()
+                out.join("eval.png").display(),
+                out.join("del_timeseries.png").display(),
+                out.join("del_histogram.png").display()
             );
             Ok(())
         }
@@ -313,22 +339,32 @@ fn run(cli: Cli) -> Result<(), String> {
                     out,
                     holdout_out,
                     epochs,
+                    hidden,
+                    lr,
                     seed,
+                    check_rows,
+                    absolute_loss,
+                    weight_decay,
                 },
         } => {
             let cfg = surrogate::FitConfig {
                 epochs,
+                hidden,
+                lr,
                 seed,
+                relative_loss: !absolute_loss,
+                weight_decay,
                 ..Default::default()
             };
             let r = surrogate::fit(&data, &out, holdout_out.as_deref(), &cfg)?;
             println!(
-                "wrote {} (9-{}-{}-1, {} training / {} held-out cases)",
+                "wrote {} (9-{}-{}-1, {} training / {} held-out rows; held-out boxes {:?})",
                 out.display(),
                 cfg.hidden,
                 cfg.hidden,
                 r.n_train,
-                r.n_holdout
+                r.n_holdout,
+                r.holdout_boxes
             );
             println!(
                 "R^2 train {:.3}, held-out {:.3}; held-out mean |error| {:.1} %",
@@ -338,9 +374,33 @@ fn run(cli: Cli) -> Result<(), String> {
             );
             for (g, n, r2, e) in &r.by_group {
                 println!(
-                    "  held-out {g:<6} {n:>3} cases: R^2 {r2:.3}, mean |error| {:.1} %",
+                    "  held-out {g:<14} {n:>5} rows: R^2 {r2:.3}, mean |error| {:.1} %",
                     100.0 * e
                 );
+            }
+            if let Some(rows) = check_rows {
+                let text = std::fs::read_to_string(&rows)
+                    .map_err(|e| format!("{}: {e}", rows.display()))?;
+                let sur = wakesteer_sim::loads::surrogate::DelSurrogate::open(&out)?;
+                let (stats, detail, _) =
+                    wakesteer_sim::loads::check::agreement_detail_from_rows(&text, &sur)?;
+                for ((ws, ti), setting, d_rf, d_su, del_rf, del_su) in detail {
+                    let dels: Vec<String> = del_rf
+                        .iter()
+                        .zip(&del_su)
+                        .map(|(a, b)| format!("{a:.0}/{b:.0} ({:+.1} %)", 100.0 * (b / a - 1.0)))
+                        .collect();
+                    println!(
+                        "  {ws} m/s TI {ti} setting {setting:>2}: Delta rainflow {d_rf:+6.1} surrogate {d_su:+6.1} pp; DEL {}",
+                        dels.join("  ")
+                    );
+                }
+                for ((ws, ti), s) in stats {
+                    println!(
+                        "  check rows {ws} m/s TI {ti}: Delta |surrogate - rainflow| mean {:.2} pp, worst {:.2} pp; per-turbine DEL worst {:.1} %",
+                        s.mean_abs_diff_pp, s.worst_abs_diff_pp, s.worst_del_pct
+                    );
+                }
             }
             Ok(())
         }

@@ -23,10 +23,17 @@ pub struct FitConfig {
     pub epochs: usize,
     /// Learning rate.
     pub lr: f64,
-    /// Fraction of cases held out.
+    /// Fraction of the turbulence boxes held out (every row of a held-out box is held out,
+    /// so the held-out error is on turbulence the network never saw).
     pub holdout: f64,
     /// Seed (split and initialisation).
     pub seed: u64,
+    /// Weight each row's squared error by (mean DEL / its DEL)^2, so the fit minimises the
+    /// relative error: the reward uses DEL ratios, and a free rotor at 5 m/s matters as much
+    /// as a waked one at 15 m/s.
+    pub relative_loss: bool,
+    /// Adam weight decay (L2 on all parameters).
+    pub weight_decay: f64,
 }
 
 impl Default for FitConfig {
@@ -37,6 +44,8 @@ impl Default for FitConfig {
             lr: 2e-3,
             holdout: 0.2,
             seed: 1,
+            relative_loss: true,
+            weight_decay: 0.0,
         }
     }
 }
@@ -52,18 +61,27 @@ pub struct FitReport {
     pub r2_holdout: f64,
     /// R^2 on the training cases.
     pub r2_train: f64,
-    /// Per group ("free", "waked"): (cases, R^2, mean absolute relative error).
+    /// Per group ("free", "single-waked", "double-waked", "triple-waked+", or "free" /
+    /// "waked" for data without an `upstream` column): (rows, R^2, mean absolute relative
+    /// error).
     pub by_group: Vec<(String, usize, f64, f64)>,
     /// Mean absolute relative error on the held-out cases.
     pub mare_holdout: f64,
+    /// Held-out box indices.
+    pub holdout_boxes: Vec<i64>,
 }
 
 struct Data {
     x: Vec<[f32; 9]>,
     y: Vec<f32>,
-    waked: Vec<bool>,
+    /// Group name per row.
+    group: Vec<&'static str>,
+    /// Turbulence box per row.
+    box_id: Vec<i64>,
     rows: Vec<String>,
 }
+
+const GROUPS: [&str; 4] = ["free", "single-waked", "double-waked", "triple-waked+"];
 
 fn read_csv(path: &Path) -> Result<(String, Data), String> {
     let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
@@ -77,11 +95,13 @@ fn read_csv(path: &Path) -> Result<(String, Data), String> {
     };
     let feats = wakesteer_sim::loads::surrogate::FEATURE_NAMES;
     let fi: Vec<usize> = feats.iter().map(|f| idx(f)).collect::<Result<_, _>>()?;
-    let (di, wi) = (idx("del_knm")?, idx("waked")?);
+    let (di, wi, bi) = (idx("del_knm")?, idx("waked")?, idx("box")?);
+    let ui = idx("upstream").ok();
     let mut d = Data {
         x: vec![],
         y: vec![],
-        waked: vec![],
+        group: vec![],
+        box_id: vec![],
         rows: vec![],
     };
     for (n, line) in lines.enumerate().filter(|(_, l)| !l.trim().is_empty()) {
@@ -100,7 +120,12 @@ fn read_csv(path: &Path) -> Result<(String, Data), String> {
         }
         d.x.push(x);
         d.y.push(num(di)?);
-        d.waked.push(num(wi)? > 0.5);
+        d.group.push(match ui {
+            Some(u) => GROUPS[(num(u)? as usize).min(3)],
+            None if num(wi)? > 0.5 => "waked",
+            None => "free",
+        });
+        d.box_id.push(num(bi)? as i64);
         d.rows.push(line.to_string());
     }
     if d.x.len() < 10 {
@@ -147,15 +172,32 @@ pub fn fit(
     let (header, d) = read_csv(data)?;
     tch::set_num_threads(1);
     tch::manual_seed(cfg.seed as i64);
-    // Deterministic split.
-    let mut order: Vec<usize> = (0..d.x.len()).collect();
+    // Deterministic split by turbulence box: a held-out box's rows are all held out.
+    let mut boxes: Vec<i64> = d.box_id.clone();
+    boxes.sort_unstable();
+    boxes.dedup();
+    if boxes.len() < 2 {
+        return Err(format!(
+            "{}: all rows come from one turbulence box; the held-out split needs at least two",
+            data.display()
+        ));
+    }
     {
         use rand::seq::SliceRandom;
         use rand::SeedableRng;
-        order.shuffle(&mut rand_chacha::ChaCha8Rng::seed_from_u64(cfg.seed));
+        boxes.shuffle(&mut rand_chacha::ChaCha8Rng::seed_from_u64(cfg.seed));
     }
-    let n_hold = ((d.x.len() as f64 * cfg.holdout).round() as usize).clamp(1, d.x.len() - 1);
-    let (hold, train) = order.split_at(n_hold);
+    let n_hold_boxes =
+        ((boxes.len() as f64 * cfg.holdout).round() as usize).clamp(1, boxes.len() - 1);
+    let mut holdout_boxes = boxes[..n_hold_boxes].to_vec();
+    holdout_boxes.sort_unstable();
+    let hold: Vec<usize> = (0..d.x.len())
+        .filter(|&i| holdout_boxes.contains(&d.box_id[i]))
+        .collect();
+    let train: Vec<usize> = (0..d.x.len())
+        .filter(|&i| !holdout_boxes.contains(&d.box_id[i]))
+        .collect();
+    let (hold, train) = (&hold[..], &train[..]);
     let mut mean = [0.0f64; 9];
     let mut std = [0.0f64; 9];
     for &i in train {
@@ -195,6 +237,19 @@ pub fn fit(
             .collect::<Vec<_>>(),
     )
     .view([-1, 1]);
+    let wt = Tensor::from_slice(
+        &train
+            .iter()
+            .map(|&i| {
+                if cfg.relative_loss {
+                    (y_mean / (d.y[i] as f64).max(1.0)).powi(2) as f32
+                } else {
+                    1.0
+                }
+            })
+            .collect::<Vec<_>>(),
+    )
+    .view([-1, 1]);
 
     let vs = nn::VarStore::new(Device::Cpu);
     let root = vs.root();
@@ -202,12 +257,15 @@ pub fn fit(
     let l2 = nn::linear(&root / "l2", cfg.hidden, cfg.hidden, Default::default());
     let l3 = nn::linear(&root / "l3", cfg.hidden, 1, Default::default());
     let net = |x: &Tensor| l3.forward(&l2.forward(&l1.forward(x).relu()).relu());
-    let mut opt = nn::Adam::default()
-        .build(&vs, cfg.lr)
-        .map_err(|e| e.to_string())?;
+    let mut opt = nn::Adam {
+        wd: cfg.weight_decay,
+        ..Default::default()
+    }
+    .build(&vs, cfg.lr)
+    .map_err(|e| e.to_string())?;
     let pb = indicatif::ProgressBar::new(cfg.epochs as u64);
     for epoch in 0..cfg.epochs {
-        let loss = (net(&xt) - &yt).square().mean(Kind::Float);
+        let loss = ((net(&xt) - &yt).square() * &wt).mean(Kind::Float);
         opt.backward_step(&loss);
         if epoch % 100 == 0 {
             pb.set_message(format!("loss {:.4}", loss.double_value(&[])));
@@ -227,8 +285,12 @@ pub fn fit(
     let (ph, th) = (predict(hold), truth(hold));
     let (ptr, ttr) = (predict(train), truth(train));
     let mut by_group = Vec::new();
-    for (name, w) in [("free", false), ("waked", true)] {
-        let sel: Vec<usize> = hold.iter().copied().filter(|&i| d.waked[i] == w).collect();
+    for name in GROUPS.iter().chain(&["waked"]) {
+        let sel: Vec<usize> = hold
+            .iter()
+            .copied()
+            .filter(|&i| d.group[i] == *name)
+            .collect();
         if sel.len() >= 2 {
             let (p, t) = (predict(&sel), truth(&sel));
             by_group.push((name.to_string(), sel.len(), r2(&p, &t), mare(&p, &t)));
@@ -315,5 +377,6 @@ pub fn fit(
         r2_train: r2(&ptr, &ttr),
         by_group,
         mare_holdout: mare(&ph, &th),
+        holdout_boxes,
     })
 }

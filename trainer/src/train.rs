@@ -6,12 +6,13 @@
 //! transitions (truncations at resets bootstrap: done = 0), then every agent does
 //! `updates_per_step` SAC updates.
 
-use crate::config::Config;
+use crate::config::{Config, DelEstimator};
 use crate::env::{farm_config, header_for, FarmEnv};
 use crate::sac::{Losses, ReplayBuffer, Sac};
 use indicatif::{ProgressBar, ProgressStyle};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use std::collections::HashMap;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -256,20 +257,33 @@ pub fn train_steps(
     pb.finish_and_clear();
     let surrogate = Arc::new(DelSurrogate::open(Path::new(&e.surrogate))?);
     let models = Arc::new(FarmModels::new(&farm_config(e), cfg.train.seed));
-    // Every episode starts on fresh farms (t = 0) on a box drawn from the pool, so the state
-    // at an episode boundary is the learners, the buffers and the RNG: that is a checkpoint.
-    let rebuild = |rng: &mut ChaCha8Rng| -> (Vec<FarmEnv>, Vec<Vec<[f32; OBS_DIM]>>) {
+    // Every episode starts from the developed flow of a box drawn from the pool (spun up once
+    // per box and cached: a clone costs nothing, and the same box always gives the same
+    // state), so the state at an episode boundary is the learners, the buffers and the RNG:
+    // that is a checkpoint.
+    let mut developed: HashMap<usize, FarmEnv> = HashMap::new();
+    let use_loads = e.del_estimator == DelEstimator::Rainflow;
+    let mut rebuild = |rng: &mut ChaCha8Rng| -> (Vec<FarmEnv>, Vec<Vec<[f32; OBS_DIM]>>) {
         let mut envs: Vec<FarmEnv> = (0..e.n_env)
             .map(|_| {
-                FarmEnv::new(
-                    e,
-                    pool_boxes[rng.gen_range(0..pool_boxes.len())].clone(),
-                    models.clone(),
-                    surrogate.clone(),
-                )
+                let k = rng.gen_range(0..pool_boxes.len());
+                developed
+                    .entry(k)
+                    .or_insert_with(|| {
+                        let mut env = FarmEnv::developed(
+                            e,
+                            pool_boxes[k].clone(),
+                            models.clone(),
+                            surrogate.clone(),
+                            use_loads,
+                        );
+                        env.reset();
+                        env
+                    })
+                    .clone()
             })
             .collect();
-        let obs = envs.iter_mut().map(|v| v.reset()).collect();
+        let obs = envs.iter_mut().map(|v| v.observation()).collect();
         (envs, obs)
     };
 
@@ -355,7 +369,7 @@ pub fn train_steps(
         }
         // Step the environments on worker threads.
         let chunk = e.n_env.div_ceil(threads);
-        let results: Vec<_> = std::thread::scope(|s| {
+        let results: Vec<crate::env::StepResult> = std::thread::scope(|s| {
             let handles: Vec<_> = envs
                 .chunks_mut(chunk)
                 .zip(actions.chunks(chunk))
@@ -364,15 +378,19 @@ pub fn train_steps(
                         envs.iter_mut()
                             .zip(acts)
                             .map(|(v, a)| v.step(a))
-                            .collect::<Vec<_>>()
+                            .collect::<Result<Vec<_>, _>>()
                     })
                 })
                 .collect();
             handles
                 .into_iter()
-                .flat_map(|h| h.join().expect("env thread"))
-                .collect()
-        });
+                .map(|h| h.join().expect("env thread"))
+                .collect::<Result<Vec<Vec<_>>, _>>()
+        })
+        .map_err(|e| format!("environment step {global_step}: {e}"))?
+        .into_iter()
+        .flatten()
+        .collect();
         // Store transitions (a truncation bootstraps: done = 0).
         for (k, r) in results.iter().enumerate() {
             for i in 0..n_agents {

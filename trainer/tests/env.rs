@@ -8,11 +8,16 @@ use wakesteer_export::runtime::{Controller, Policy, ScadaSample};
 use wakesteer_export::{build_blob, synthetic, AlignedBytes, PolicySpec, Provenance};
 use wakesteer_sim::loads::surrogate::DelSurrogate;
 use wakesteer_sim::pool::BoxSpec;
-use wakesteer_sim::{BoxGrid, FarmModels};
-use wakesteer_trainer::config::EnvConfig;
-use wakesteer_trainer::env::{farm_config, header_for, FarmEnv};
+use wakesteer_sim::{BoxGrid, Farm, FarmModels, TurbulenceBox};
+use wakesteer_trainer::config::{DelEstimator, EnvConfig};
+use wakesteer_trainer::env::{farm_config, header_for, EnvError, FarmEnv};
 
-fn setup() -> (EnvConfig, FarmEnv) {
+fn parts() -> (
+    EnvConfig,
+    Arc<TurbulenceBox>,
+    Arc<FarmModels>,
+    Arc<DelSurrogate>,
+) {
     let mut cfg = EnvConfig {
         window_len: 5,
         warmup_steps: 3,
@@ -35,6 +40,11 @@ fn setup() -> (EnvConfig, FarmEnv) {
     .shared();
     let models = Arc::new(FarmModels::new(&farm_config(&cfg), 1));
     let sur = Arc::new(DelSurrogate::open(std::path::Path::new(&cfg.surrogate)).unwrap());
+    (cfg, turb, models, sur)
+}
+
+fn setup() -> (EnvConfig, FarmEnv) {
+    let (cfg, turb, models, sur) = parts();
     let env = FarmEnv::new(&cfg, turb, models, sur);
     (cfg, env)
 }
@@ -64,7 +74,7 @@ fn observations_match_the_runtime_controller_bit_for_bit() {
     let mut obs = env.reset();
     let actions = [0.5f32, -0.3, 0.0];
     for k in 0..12 {
-        let r = env.step(&actions);
+        let r = env.step(&actions).unwrap();
         let (ws, wd) = FarmEnv::global_wind(env.agents_farm());
         for (t, c) in ctrls.iter_mut().enumerate() {
             let yaw = env.agents_farm().turbines()[t].actuator.yaw_deg;
@@ -93,14 +103,111 @@ fn zero_actions_keep_the_two_farms_identical() {
     let (_, mut env) = setup();
     env.reset();
     for _ in 0..5 {
-        let r = env.step(&[0.0, 0.0, 0.0]);
+        let r = env.step(&[0.0, 0.0, 0.0]).unwrap();
         assert_eq!(r.power_agent_kw, r.power_baseline_kw);
         assert_eq!(r.reward.r_power, 0.0);
         assert_eq!(r.reward.delta_pct, 0.0);
     }
     // Yawing the front turbine changes the agents' farm only.
-    let r = (0..20).map(|_| env.step(&[1.0, 0.0, 0.0])).last().unwrap();
+    let r = (0..20)
+        .map(|_| env.step(&[1.0, 0.0, 0.0]).unwrap())
+        .last()
+        .unwrap();
     assert!(r.power_agent_kw != r.power_baseline_kw);
     assert_eq!(env.agents_farm().turbines()[0].actuator.yaw_deg, 30.0);
     assert_eq!(env.baseline_farm().turbines()[0].actuator.yaw_deg, 0.0);
+}
+
+/// Every sample in a farm's 10-minute windows is from after the wakes reached the last rotor.
+fn windows_hold_developed_flow_only(f: &Farm) -> bool {
+    let window = f.config().sensor_window_s;
+    f.wakes_arrived_at_s()
+        .is_some_and(|t| f.time_s() - window >= t - 1e-9)
+        && f.sensor_window_len() as f64 * f.config().dt_s >= window - 1e-9
+}
+
+#[test]
+fn developed_flow_keeps_the_wake_arrival_out_of_every_del_window() {
+    let (cfg, turb, models, sur) = parts();
+    let mut env = FarmEnv::developed(&cfg, turb.clone(), models.clone(), sur.clone(), true);
+    env.reset();
+    // When the first action is taken: both farms' sensor windows (the surrogate's inputs)
+    // start after the wakes' arrival at the last turbine, and the rainflow windows are full
+    // of moments recorded after it.
+    for f in [env.agents_farm(), env.baseline_farm()] {
+        assert!(
+            windows_hold_developed_flow_only(f),
+            "t {} arrival {:?}",
+            f.time_s(),
+            f.wakes_arrived_at_s()
+        );
+    }
+    let (a, b) = env.load_window_samples().unwrap();
+    assert!(a.iter().chain(&b).all(|&n| n == 6000), "{a:?} {b:?}");
+    assert!(env.spin_up_steps() >= 600);
+    // Both farms are the same developed flow: Delta starts at 0 for both estimators.
+    let r = env.step(&[0.0, 0.0, 0.0]).unwrap();
+    assert_eq!(r.surrogate.delta_pct, 0.0);
+    assert_eq!(r.rainflow.as_ref().unwrap().delta_pct, 0.0);
+    assert_eq!(r.power_agent_kw, r.power_baseline_kw);
+    // The old start (fresh farms and a 3-step warm-up) fails the same check.
+    let mut fresh = FarmEnv::new(&cfg, turb, models, sur);
+    fresh.reset();
+    assert!(!windows_hold_developed_flow_only(fresh.agents_farm()));
+}
+
+#[test]
+fn rainflow_estimator_drives_the_reward() {
+    let (mut cfg, turb, models, sur) = parts();
+    cfg.del_estimator = DelEstimator::Rainflow;
+    cfg.delta_max = wakesteer_trainer::config::DeltaMax::Pct(0.0);
+    let mut env = FarmEnv::developed(&cfg, turb, models, sur, true);
+    env.reset();
+    let mut last = None;
+    for _ in 0..40 {
+        last = Some(env.step(&[1.0, 0.0, 0.0]).unwrap());
+    }
+    let r = last.unwrap();
+    let rf = r.rainflow.as_ref().unwrap();
+    assert_eq!(r.reward.delta_pct, rf.delta_pct);
+    assert_eq!(r.del_agent, rf.agent);
+    assert!(rf.delta_pct != 0.0 && rf.agent.iter().all(|d| d.is_finite() && *d > 0.0));
+    if rf.delta_pct > 0.0 {
+        assert!(r.reward.r_penalty < 0.0);
+    }
+}
+
+#[test]
+fn a_non_finite_del_estimate_is_an_error_not_a_zero_penalty() {
+    use wakesteer_export::{Activation, ActorSpec, LayerSpec};
+    let (cfg, turb, models, _) = parts();
+    // A 9-1-1 "surrogate" whose output overflows f32 to infinity for any real inflow.
+    let mut spec: PolicySpec = synthetic::synthetic_policy(1, 1, &[1]);
+    spec.header.input_dim = 9;
+    spec.actors = vec![ActorSpec {
+        turbine: 0,
+        layers: vec![
+            LayerSpec {
+                inputs: 9,
+                outputs: 1,
+                activation: Activation::Relu,
+                weights: vec![1e30; 9],
+                bias: vec![0.0],
+            },
+            LayerSpec {
+                inputs: 1,
+                outputs: 1,
+                activation: Activation::Identity,
+                weights: vec![1e30],
+                bias: vec![0.0],
+            },
+        ],
+    }];
+    let bad = DelSurrogate::from_aligned(AlignedBytes::new(&build_blob(&spec).unwrap())).unwrap();
+    let mut env = FarmEnv::new(&cfg, turb, models, Arc::new(bad));
+    env.reset();
+    match env.step(&[0.0, 0.0, 0.0]) {
+        Err(EnvError::NonFiniteDel { estimator, .. }) => assert_eq!(estimator, "surrogate"),
+        other => panic!("expected NonFiniteDel, got {:?}", other.map(|r| r.reward)),
+    }
 }

@@ -127,15 +127,17 @@ enum Command {
         #[arg(long, default_value_t = 0.05)]
         ti: f64,
     },
-    /// Generate surrogate training data: 10-minute load cases (sector inputs + rainflow DEL).
+    /// Generate surrogate training data from farm simulations: one row per turbine per
+    /// 10-minute window (sector inputs, window-mean yaw, rainflow DEL).
     LoadsDataset {
-        /// Number of cases.
+        /// Number of farm cases (each gives 3 windows x its 2-5 turbines rows).
         #[arg(long, default_value_t = 240)]
         cases: usize,
         /// Seed of the case draw (and first seed of the base boxes).
         #[arg(long, default_value_t = 1)]
         seed: u64,
-        /// Base Mann boxes (2048x64x64, scaled per case).
+        /// Base Mann boxes (4096x64x64 at 3x4x4 m, scaled per case); `box` column 0.. (the fit holds out
+        /// whole boxes).
         #[arg(long, default_value_t = 6)]
         boxes: usize,
         /// Worker threads.
@@ -162,6 +164,54 @@ enum Command {
         /// Base boxes to average over (seeds 1..).
         #[arg(long, default_value_t = 2)]
         boxes: usize,
+    },
+    /// Check the DEL surrogate where the reward uses it: the paper's case on held-out boxes,
+    /// yaw settings of the first two turbines against the greedy baseline, run-mean
+    /// max-to-max Delta from the surrogate vs 10-minute sliding-window rainflow DEL.
+    SurrogateCheck {
+        /// Surrogate file.
+        #[arg(long, default_value = "sim/data/del_surrogate.bin")]
+        surrogate: PathBuf,
+        /// Conditions as ws:ti pairs.
+        #[arg(long, value_delimiter = ',', default_values_t = ["10:0.05".to_string(), "8:0.08".to_string()])]
+        conditions: Vec<String>,
+        /// Held-out boxes per condition (paper grid, seeds from --box-seed).
+        #[arg(long, default_value_t = 6)]
+        boxes: usize,
+        /// First box seed (keep it outside every training pool and the surrogate data).
+        #[arg(long, default_value_t = 9001)]
+        box_seed: u64,
+        /// Box cache folder.
+        #[arg(long, default_value = "boxes")]
+        cache: PathBuf,
+        /// Simulated time after the developed-flow spin-up, s.
+        #[arg(long, default_value_t = 3000.0)]
+        duration: f64,
+        /// Start of the analysis region, s.
+        #[arg(long, default_value_t = 1000.0)]
+        analysis_from: f64,
+        /// Worker threads.
+        #[arg(long, default_value_t = 2)]
+        threads: usize,
+        /// Table CSV.
+        #[arg(long, default_value = "surrogate_check.csv")]
+        out: PathBuf,
+        /// Markdown tables.
+        #[arg(long)]
+        md_out: Option<PathBuf>,
+        /// Scatter figure.
+        #[arg(long)]
+        plot: Option<PathBuf>,
+        /// Recorded rows (surrogate inputs, both DELs) for the regression test and for
+        /// `trainer surrogate fit --check-rows`.
+        #[arg(long)]
+        rows_out: Option<PathBuf>,
+        /// Boxes per condition in --rows-out.
+        #[arg(long, default_value_t = 2)]
+        rows_boxes: usize,
+        /// Every this many control steps in --rows-out.
+        #[arg(long, default_value_t = 20)]
+        rows_every: usize,
     },
     /// Write a box (given or generated from --ws/--ti/--seed) as HAWC2 binary files u.bin, v.bin, w.bin.
     Hawc2Export {
@@ -312,6 +362,9 @@ fn run(cli: Cli) -> Result<(), String> {
             if surrogate.is_some() {
                 cols.push("del_est");
             }
+            if loads {
+                cols.push("del_rainflow");
+            }
             for col in cols {
                 header.extend((0..n).map(|i| format!("{col}_{i}")));
             }
@@ -322,6 +375,10 @@ fn run(cli: Cli) -> Result<(), String> {
             } else {
                 vec![]
             };
+            // The 10-minute sliding-window rainflow DEL (columns `del_rainflow_<i>`, empty
+            // before 600 s): the same moment model, kept in windows.
+            let mut farm_loads = loads.then(|| wakesteer_sim::loads::FarmLoads::new(n, 600.0, dt));
+            let mut rf = vec![0.0; n];
             let mut del_sum = vec![0.0; n];
             let mut del_count = 0usize;
             writeln!(w, "{}", header.join(",")).map_err(|e| e.to_string())?;
@@ -348,6 +405,15 @@ fn run(cli: Cli) -> Result<(), String> {
                 }
                 for f in flap.iter_mut() {
                     f.record(&farm);
+                }
+                if let Some(fl) = farm_loads.as_mut() {
+                    fl.record(&farm);
+                    if farm.time_s() >= 600.0 - 1e-9 {
+                        fl.dels_into(&mut rf);
+                        row.extend(rf.iter().map(|v| format!("{v:.2}")));
+                    } else {
+                        row.extend(std::iter::repeat_n(String::new(), n));
+                    }
                 }
                 writeln!(w, "{}", row.join(",")).map_err(|e| e.to_string())?;
                 series.push((
@@ -447,42 +513,56 @@ fn run(cli: Cli) -> Result<(), String> {
             threads,
             out,
         } => {
-            use wakesteer_sim::loads::cases::{random_cases, simulate, BaseBoxes, CSV_HEADER};
-            let pb = bar(boxes as u64, "base boxes");
-            let base = {
-                let b = BaseBoxes::generate(boxes, seed);
-                pb.finish_and_clear();
-                b
+            use wakesteer_sim::loads::cases::BaseBoxes;
+            use wakesteer_sim::loads::farm_cases::{
+                random_farm_cases, simulate_farm_case, FARM_CSV_HEADER,
             };
-            let list = random_cases(cases, seed, boxes);
-            let pb = bar(cases as u64, "load cases");
+            if boxes == 0 || cases == 0 {
+                return Err("--cases and --boxes must be > 0".into());
+            }
+            let pb = bar(boxes as u64, "base boxes");
+            let base = BaseBoxes::generate_on(
+                wakesteer_sim::loads::farm_cases::farm_case_grid(),
+                boxes,
+                seed,
+            );
+            pb.finish_and_clear();
+            let box_ids: Vec<usize> = (0..boxes).collect();
+            let list = random_farm_cases(cases, seed, &box_ids);
+            let pb = bar(cases as u64, "farm load cases");
             let threads = threads.max(1);
+            let next = std::sync::atomic::AtomicUsize::new(0);
             let mut rows: Vec<Option<String>> = vec![None; cases];
+            let slots = std::sync::Mutex::new(&mut rows);
             std::thread::scope(|sc| {
-                let chunks: Vec<_> = rows
-                    .chunks_mut(cases.div_ceil(threads).max(1))
-                    .enumerate()
-                    .collect();
-                let chunk_len = cases.div_ceil(threads).max(1);
-                for (ci, chunk) in chunks {
-                    let (list, base, pb) = (&list, &base, &pb);
-                    sc.spawn(move || {
-                        for (j, slot) in chunk.iter_mut().enumerate() {
-                            *slot = Some(simulate(&list[ci * chunk_len + j], base).csv_row());
-                            pb.inc(1);
-                        }
+                for _ in 0..threads {
+                    let (list, base, pb, next, slots) = (&list, &base, &pb, &next, &slots);
+                    sc.spawn(move || loop {
+                        let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                        let Some(case) = list.get(k) else { break };
+                        let text: Vec<String> = simulate_farm_case(case, base)
+                            .iter()
+                            .map(|r| r.csv_row(case))
+                            .collect();
+                        slots.lock().expect("rows")[k] = Some(text.join("\n"));
+                        pb.inc(1);
                     });
                 }
             });
             pb.finish_and_clear();
-            let mut text = String::from(CSV_HEADER);
+            let mut text = String::from(FARM_CSV_HEADER);
             text.push('\n');
+            let mut n_rows = 0;
             for r in rows.into_iter().flatten() {
+                n_rows += r.lines().count();
                 text.push_str(&r);
                 text.push('\n');
             }
             std::fs::write(&out, text).map_err(|e| format!("{}: {e}", out.display()))?;
-            println!("wrote {} ({cases} load cases)", out.display());
+            println!(
+                "wrote {} ({cases} farm cases, {n_rows} turbine-windows, {boxes} boxes)",
+                out.display()
+            );
             Ok(())
         }
         Command::LoadsCase {
@@ -516,6 +596,129 @@ fn run(cli: Cli) -> Result<(), String> {
                     }
                 }
             }
+            Ok(())
+        }
+        Command::SurrogateCheck {
+            surrogate,
+            conditions,
+            boxes,
+            box_seed,
+            cache,
+            duration,
+            analysis_from,
+            threads,
+            out,
+            md_out,
+            plot,
+            rows_out,
+            rows_boxes,
+            rows_every,
+        } => {
+            use wakesteer_sim::loads::check::{default_settings, run_check, CheckCondition};
+            let sur = wakesteer_sim::loads::surrogate::DelSurrogate::open(&surrogate)?;
+            let conds: Vec<CheckCondition> = conditions
+                .iter()
+                .map(|c| {
+                    let (a, b) = c
+                        .split_once(':')
+                        .ok_or(format!("--conditions: '{c}' is not ws:ti"))?;
+                    Ok(CheckCondition {
+                        ws_ms: a
+                            .parse()
+                            .map_err(|_| format!("--conditions: bad ws in '{c}'"))?,
+                        ti: b
+                            .parse()
+                            .map_err(|_| format!("--conditions: bad ti in '{c}'"))?,
+                    })
+                })
+                .collect::<Result<_, String>>()?;
+            let seeds: Vec<u64> = (0..boxes as u64).map(|k| box_seed + k).collect();
+            let open = |c: CheckCondition, seed: u64| {
+                pool::get_or_generate(&cache, &BoxSpec::paper(c.ws_ms, c.ti), seed)
+                    .map(|(b, _)| b.shared())
+                    .map_err(|e| e.to_string())
+            };
+            let pb = bar((conds.len() * boxes) as u64, "boxes checked");
+            let settings = default_settings();
+            let report = run_check(
+                &conds,
+                &seeds,
+                &open,
+                &sur,
+                &settings,
+                duration,
+                analysis_from,
+                threads,
+                &|| pb.inc(1),
+            )?;
+            pb.finish_and_clear();
+            let md = report.markdown();
+            println!("{md}");
+            std::fs::write(&out, report.csv()).map_err(|e| format!("{}: {e}", out.display()))?;
+            if let Some(p) = md_out {
+                std::fs::write(&p, &md).map_err(|e| format!("{}: {e}", p.display()))?;
+            }
+            if let Some(p) = rows_out {
+                std::fs::write(&p, report.recorded_rows(rows_boxes, rows_every))
+                    .map_err(|e| format!("{}: {e}", p.display()))?;
+            }
+            if let Some(p) = plot {
+                use wakesteer_sim::plot::{scatter_png, ScatterPanel};
+                let label =
+                    |c: &CheckCondition| format!("{} m/s, TI {:.0} %", c.ws_ms, c.ti * 100.0);
+                let deltas = report
+                    .conditions
+                    .iter()
+                    .map(|(c, _, r, _)| {
+                        (
+                            label(c),
+                            r.iter()
+                                .map(|x| (x.delta_rainflow, x.delta_surrogate))
+                                .collect(),
+                        )
+                    })
+                    .collect();
+                let dels = report
+                    .conditions
+                    .iter()
+                    .map(|(c, b, r, _)| {
+                        let mut pts: Vec<(f64, f64)> =
+                            b.0.iter().copied().zip(b.1.iter().copied()).collect();
+                        for x in r {
+                            pts.extend(
+                                x.del_rainflow
+                                    .iter()
+                                    .copied()
+                                    .zip(x.del_surrogate.iter().copied()),
+                            );
+                        }
+                        (label(c), pts)
+                    })
+                    .collect();
+                scatter_png(
+                    &p,
+                    &[
+                        ScatterPanel {
+                            title: "run-mean max-to-max Delta (band: +-4 pp)",
+                            x_label: "Delta from sliding-window rainflow DEL [pp]",
+                            y_label: "Delta from the surrogate [pp]",
+                            series: deltas,
+                            band: 4.0,
+                            relative_band: false,
+                        },
+                        ScatterPanel {
+                            title: "per-turbine mean DEL (band: +-10 %)",
+                            x_label: "rainflow DEL [kNm]",
+                            y_label: "surrogate DEL [kNm]",
+                            series: dels,
+                            band: 0.10,
+                            relative_band: true,
+                        },
+                    ],
+                )?;
+                println!("wrote {}", p.display());
+            }
+            println!("wrote {}", out.display());
             Ok(())
         }
         Command::Hawc2Export { inflow, out } => {

@@ -148,8 +148,16 @@ impl FlapLoads {
         self.sub_steps as f64 / dt_s
     }
 
-    /// Record the sub-steps of the farm's current flow step.
+    /// Record the sub-steps of the farm's current flow step into `series_knm`.
     pub fn record(&mut self, farm: &Farm) {
+        let mut series = std::mem::take(&mut self.series_knm);
+        self.sample(farm, |m| series.push(m));
+        self.series_knm = series;
+    }
+
+    /// The sub-steps of the farm's current flow step, each moment (kNm) handed to `sink`
+    /// in time order; stores nothing (the allocation-free path of [`super::FarmLoads`]).
+    pub fn sample(&mut self, farm: &Farm, mut sink: impl FnMut(f64)) {
         let t = &farm.turbines()[self.turbine];
         let dt = farm.config().dt_s;
         let omega = rotor_speed_rad_s(t.rotor_ws_ms);
@@ -165,7 +173,7 @@ impl FlapLoads {
                 // Position on the (unrotated) rotor plane: y = -r sin psi (clockwise from upwind).
                 inflow[k] = farm.inflow_at_time(self.turbine, -r * sp, r * cp, tau);
             }
-            self.series_knm.push(
+            sink(
                 self.model
                     .root_moment_knm(&inflow, psi, omega, yaw, a, pitch),
             );

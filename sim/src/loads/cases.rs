@@ -58,10 +58,15 @@ pub fn case_grid() -> BoxGrid {
 }
 
 impl BaseBoxes {
-    /// `n` boxes with seeds `seed0..`.
+    /// `n` boxes with seeds `seed0..` on the [`case_grid`].
     pub fn generate(n: usize, seed0: u64) -> Self {
+        Self::generate_on(case_grid(), n, seed0)
+    }
+
+    /// `n` boxes with seeds `seed0..` on `grid`.
+    pub fn generate_on(grid: BoxGrid, n: usize, seed0: u64) -> Self {
         let boxes = (0..n as u64)
-            .map(|k| mann::generate(case_grid(), MannParams::default(), 1.0, 1.0, seed0 + k))
+            .map(|k| mann::generate(grid, MannParams::default(), 1.0, 1.0, seed0 + k))
             .collect();
         BaseBoxes { boxes }
     }
@@ -76,7 +81,7 @@ impl BaseBoxes {
         self.boxes.is_empty()
     }
 
-    fn scaled(&self, k: usize, sigma_ms: f64) -> Arc<TurbulenceBox> {
+    pub(crate) fn scaled(&self, k: usize, sigma_ms: f64) -> Arc<TurbulenceBox> {
         let b = &self.boxes[k % self.boxes.len()];
         let data = b
             .data()

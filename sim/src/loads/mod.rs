@@ -3,8 +3,14 @@
 
 pub mod blade;
 pub mod cases;
+pub mod check;
+pub mod farm_cases;
 pub mod rainflow;
+pub mod sliding;
 pub mod surrogate;
 
 pub use blade::{BladeModel, FlapLoads};
-pub use rainflow::{damage_equivalent_load, rainflow, N_REF_10MIN, WOHLER_M_BLADE};
+pub use rainflow::{
+    damage_equivalent_load, rainflow, RainflowCounter, N_REF_10MIN, WOHLER_M_BLADE,
+};
+pub use sliding::{FarmLoads, SlidingDel};

@@ -14,7 +14,15 @@ pub const N_REF_10MIN: f64 = 600.0;
 /// the first and last points are kept).
 pub fn turning_points(x: &[f64]) -> Vec<f64> {
     let mut out: Vec<f64> = Vec::with_capacity(x.len() / 2 + 2);
-    for &v in x.iter().filter(|v| v.is_finite()) {
+    push_turning_points(x.iter().copied(), &mut out);
+    out
+}
+
+/// Append the turning points of `x` to `out` (which is cleared first); allocates only if
+/// `out` has too little capacity.
+fn push_turning_points(x: impl Iterator<Item = f64>, out: &mut Vec<f64>) {
+    out.clear();
+    for v in x.filter(|v| v.is_finite()) {
         match out.len() {
             0 => out.push(v),
             1 => {
@@ -32,48 +40,80 @@ pub fn turning_points(x: &[f64]) -> Vec<f64> {
             }
         }
     }
-    out
+}
+
+/// Reusable rainflow counter: the turning-point and stack buffers are kept between calls, so
+/// counting a series of at most `capacity` points allocates nothing (the in-the-loop DEL of
+/// `SlidingDel` counts a 6,000-sample window every control step).
+#[derive(Clone, Debug, Default)]
+pub struct RainflowCounter {
+    turning: Vec<f64>,
+    stack: Vec<f64>,
+}
+
+impl RainflowCounter {
+    /// A counter for series of up to `capacity` points.
+    pub fn with_capacity(capacity: usize) -> Self {
+        RainflowCounter {
+            turning: Vec::with_capacity(capacity + 2),
+            stack: Vec::with_capacity(capacity + 2),
+        }
+    }
+
+    /// Count the cycles of `x`, calling `cycle(range, count)` with count 1.0 or 0.5, in the
+    /// order ASTM E1049-85 (5.4.4) counts them.
+    pub fn count(&mut self, x: impl Iterator<Item = f64>, mut cycle: impl FnMut(f64, f64)) {
+        push_turning_points(x, &mut self.turning);
+        let stack = &mut self.stack;
+        stack.clear();
+        // stack[start] is the current starting point S: a range Y that begins there is a
+        // half cycle, after which the next point becomes S (a moving start instead of
+        // removing the first element keeps this O(n)).
+        let mut start = 0usize;
+        for &p in &self.turning {
+            stack.push(p);
+            while stack.len() - start >= 3 {
+                let n = stack.len();
+                let x_range = (stack[n - 1] - stack[n - 2]).abs();
+                let y_range = (stack[n - 2] - stack[n - 3]).abs();
+                if x_range < y_range {
+                    break;
+                }
+                if n - start == 3 {
+                    // Y contains the starting point: half cycle, discard the first point.
+                    cycle(y_range, 0.5);
+                    start += 1;
+                } else {
+                    cycle(y_range, 1.0);
+                    let last = stack[n - 1];
+                    stack.truncate(n - 3);
+                    stack.push(last);
+                }
+            }
+        }
+        for w in stack[start..].windows(2) {
+            cycle((w[1] - w[0]).abs(), 0.5);
+        }
+    }
+
+    /// Damage-equivalent load of `x` for Wöhler exponent `m` and `n_ref` reference cycles.
+    pub fn del(&mut self, x: impl Iterator<Item = f64>, m: f64, n_ref: f64) -> f64 {
+        let mut damage = 0.0;
+        self.count(x, |s, n| damage += n * s.powf(m));
+        (damage / n_ref).powf(1.0 / m)
+    }
 }
 
 /// Rainflow cycles as (range, count) with count 1.0 or 0.5, in the order ASTM counts them.
 pub fn rainflow(x: &[f64]) -> Vec<(f64, f64)> {
-    let tp = turning_points(x);
     let mut cycles = Vec::new();
-    let mut stack: Vec<f64> = Vec::with_capacity(tp.len());
-    // stack[0] is always the current starting point S: a range Y that begins there is a
-    // half cycle, after which the next point becomes S.
-    for &p in &tp {
-        stack.push(p);
-        while stack.len() >= 3 {
-            let n = stack.len();
-            let x_range = (stack[n - 1] - stack[n - 2]).abs();
-            let y_range = (stack[n - 2] - stack[n - 3]).abs();
-            if x_range < y_range {
-                break;
-            }
-            if n == 3 {
-                // Y contains the starting point: half cycle, discard the first point.
-                cycles.push((y_range, 0.5));
-                stack.remove(0);
-            } else {
-                cycles.push((y_range, 1.0));
-                let last = stack.pop().expect("len >= 3");
-                stack.pop();
-                stack.pop();
-                stack.push(last);
-            }
-        }
-    }
-    for w in stack.windows(2) {
-        cycles.push(((w[1] - w[0]).abs(), 0.5));
-    }
+    RainflowCounter::with_capacity(x.len()).count(x.iter().copied(), |s, n| cycles.push((s, n)));
     cycles
 }
 
 /// Damage-equivalent load of a series for Wöhler exponent `m` and `n_ref` reference cycles.
 pub fn damage_equivalent_load(x: &[f64], m: f64, n_ref: f64) -> f64 {
-    let damage: f64 = rainflow(x).iter().map(|(s, n)| n * s.powf(m)).sum();
-    (damage / n_ref).powf(1.0 / m)
+    RainflowCounter::with_capacity(x.len()).del(x.iter().copied(), m, n_ref)
 }
 
 #[cfg(test)]

@@ -1,6 +1,8 @@
 //! The shipped DEL surrogate (`sim/data/del_surrogate.bin`, made by `make surrogate`) loads in
 //! pure Rust, reproduces the predictions recorded when it was fitted, and predicts the
-//! held-out load cases within its stated error (held-out mean |error| 9.4 %, checked < 12 %).
+//! held-out rows (whole turbulence boxes never seen in the fit) within its stated error
+//! (held-out mean |error| 6.9 %, checked < 9 %), and tracks the rainflow Delta on the
+//! recorded rows of `sim surrogate-check`.
 
 use std::path::Path;
 use wakesteer_sim::loads::surrogate::{DelSurrogate, SURROGATE_INPUTS};
@@ -29,7 +31,7 @@ fn shipped_surrogate_predicts_held_out_cases_within_its_stated_error() {
     }
     assert!(n >= 40);
     let mare = err_sum / n as f64;
-    assert!(mare < 0.12, "held-out mean |error| {mare}");
+    assert!(mare < 0.09, "held-out mean |error| {mare}");
 }
 
 #[test]
@@ -52,3 +54,35 @@ fn surrogate_rejects_a_policy_blob_and_a_corrupt_file() {
         .unwrap_err()
         .contains("checksum"));
 }
+
+/// The surrogate where the reward uses it: rows recorded by `sim surrogate-check` (the
+/// paper's case on held-out boxes, `docs/loads.md`; every 20th control step of the first
+/// three boxes, baseline and 16 yaw settings) hold the surrogate's inputs and the rainflow
+/// DEL. The shipped file must reproduce the recorded estimates (the table was made with it)
+/// and, on this subset, keep its max-to-max Delta close to the rainflow Delta.
+#[test]
+fn shipped_surrogate_tracks_the_rainflow_delta_on_recorded_check_rows() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("data");
+    let s = DelSurrogate::open(&dir.join("del_surrogate.bin")).expect("surrogate loads");
+    let text = std::fs::read_to_string(dir.join("del_surrogate_check.csv")).unwrap();
+    let (stats, worst_rel) =
+        wakesteer_sim::loads::check::agreement_from_rows(&text, &s).expect("rows parse");
+    assert!(worst_rel < 1e-3, "shipped surrogate differs from the recorded one by {worst_rel}");
+    assert_eq!(stats.len(), 2, "both conditions recorded");
+    for ((ws, ti), st) in stats {
+        assert!(
+            st.mean_abs_diff_pp <= SUBSET_MEAN_PP && st.worst_abs_diff_pp <= SUBSET_WORST_PP,
+            "{ws} m/s TI {ti}: {st:?}"
+        );
+        assert!(st.worst_del_pct <= SUBSET_DEL_PCT, "{ws} m/s TI {ti}: {st:?}");
+    }
+}
+
+// The recorded subset's own figures (`sim surrogate-check --from-rows
+// sim/data/del_surrogate_check.csv` with the shipped file) are 2.71 / 7.39 pp / 8.0 % at
+// 8 m/s and 3.85 / 12.26 pp / 17.0 % at 10 m/s; the bounds sit about 1 unit above the worse
+// of the two, so a refit that moves the surrogate away from the rainflow DEL fails here
+// (the previous, single-upstream-rotor surrogate scores 30-40 pp on the full table).
+const SUBSET_MEAN_PP: f64 = 5.0;
+const SUBSET_WORST_PP: f64 = 13.5;
+const SUBSET_DEL_PCT: f64 = 18.0;

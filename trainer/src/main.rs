@@ -148,12 +148,15 @@ enum SurrogateCommand {
         /// Adam learning rate.
         #[arg(long, default_value_t = 2e-3)]
         lr: f64,
-        /// Minimise the absolute instead of the relative error.
+        /// Minimise the relative instead of the absolute squared error.
         #[arg(long)]
-        absolute_loss: bool,
+        relative_loss: bool,
         /// Adam weight decay.
         #[arg(long, default_value_t = 0.0)]
         weight_decay: f64,
+        /// Loss weight of the paper-layout rows (1: like every other row).
+        #[arg(long, default_value_t = 4.0)]
+        paper_weight: f64,
         /// Rows recorded by `sim surrogate-check --rows-out`: also report the new network's
         /// Delta agreement where the reward uses it (no simulation).
         #[arg(long)]
@@ -343,8 +346,9 @@ fn run(cli: Cli) -> Result<(), String> {
                     lr,
                     seed,
                     check_rows,
-                    absolute_loss,
+                    relative_loss,
                     weight_decay,
+                    paper_weight,
                 },
         } => {
             let cfg = surrogate::FitConfig {
@@ -352,8 +356,9 @@ fn run(cli: Cli) -> Result<(), String> {
                 hidden,
                 lr,
                 seed,
-                relative_loss: !absolute_loss,
+                relative_loss,
                 weight_decay,
+                paper_weight,
                 ..Default::default()
             };
             let r = surrogate::fit(&data, &out, holdout_out.as_deref(), &cfg)?;

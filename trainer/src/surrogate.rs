@@ -34,18 +34,22 @@ pub struct FitConfig {
     pub relative_loss: bool,
     /// Adam weight decay (L2 on all parameters).
     pub weight_decay: f64,
+    /// Loss weight of rows from the paper's layout (`paper_layout` column), relative to 1
+    /// for the other farm rows: the reward is computed there.
+    pub paper_weight: f64,
 }
 
 impl Default for FitConfig {
     fn default() -> Self {
         FitConfig {
             hidden: 64,
-            epochs: 400,
+            epochs: 3000,
             lr: 2e-3,
             holdout: 0.2,
             seed: 1,
-            relative_loss: true,
+            relative_loss: false,
             weight_decay: 0.0,
+            paper_weight: 4.0,
         }
     }
 }
@@ -78,6 +82,8 @@ struct Data {
     group: Vec<&'static str>,
     /// Turbulence box per row.
     box_id: Vec<i64>,
+    /// Row from the paper's layout.
+    paper: Vec<bool>,
     rows: Vec<String>,
 }
 
@@ -97,11 +103,13 @@ fn read_csv(path: &Path) -> Result<(String, Data), String> {
     let fi: Vec<usize> = feats.iter().map(|f| idx(f)).collect::<Result<_, _>>()?;
     let (di, wi, bi) = (idx("del_knm")?, idx("waked")?, idx("box")?);
     let ui = idx("upstream").ok();
+    let pi = idx("paper_layout").ok();
     let mut d = Data {
         x: vec![],
         y: vec![],
         group: vec![],
         box_id: vec![],
+        paper: vec![],
         rows: vec![],
     };
     for (n, line) in lines.enumerate().filter(|(_, l)| !l.trim().is_empty()) {
@@ -126,6 +134,10 @@ fn read_csv(path: &Path) -> Result<(String, Data), String> {
             None => "free",
         });
         d.box_id.push(num(bi)? as i64);
+        d.paper.push(match pi {
+            Some(p) => num(p)? > 0.5,
+            None => false,
+        });
         d.rows.push(line.to_string());
     }
     if d.x.len() < 10 {
@@ -241,11 +253,13 @@ pub fn fit(
         &train
             .iter()
             .map(|&i| {
-                if cfg.relative_loss {
-                    (y_mean / (d.y[i] as f64).max(1.0)).powi(2) as f32
+                let rel = if cfg.relative_loss {
+                    (y_mean / (d.y[i] as f64).max(1.0)).powi(2)
                 } else {
                     1.0
-                }
+                };
+                let w = if d.paper[i] { cfg.paper_weight } else { 1.0 };
+                (rel * w) as f32
             })
             .collect::<Vec<_>>(),
     )

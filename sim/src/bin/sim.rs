@@ -131,14 +131,14 @@ enum Command {
     /// 10-minute window (sector inputs, window-mean yaw, rainflow DEL).
     LoadsDataset {
         /// Number of farm cases (each gives 3 windows x its 2-5 turbines rows).
-        #[arg(long, default_value_t = 240)]
+        #[arg(long, default_value_t = 1200)]
         cases: usize,
         /// Seed of the case draw (and first seed of the base boxes).
         #[arg(long, default_value_t = 1)]
         seed: u64,
         /// Base Mann boxes (4096x64x64 at 3x4x4 m, scaled per case); `box` column 0.. (the fit holds out
         /// whole boxes).
-        #[arg(long, default_value_t = 6)]
+        #[arg(long, default_value_t = 30)]
         boxes: usize,
         /// Worker threads.
         #[arg(long, default_value_t = 2)]
@@ -212,6 +212,10 @@ enum Command {
         /// Every this many control steps in --rows-out.
         #[arg(long, default_value_t = 20)]
         rows_every: usize,
+        /// Score --surrogate on rows recorded by an earlier run (all boxes, every step:
+        /// `--rows-boxes 6 --rows-every 1`) instead of simulating; prints the summary lines.
+        #[arg(long)]
+        from_rows: Option<PathBuf>,
     },
     /// Write a box (given or generated from --ws/--ti/--seed) as HAWC2 binary files u.bin, v.bin, w.bin.
     Hawc2Export {
@@ -613,9 +617,22 @@ fn run(cli: Cli) -> Result<(), String> {
             rows_out,
             rows_boxes,
             rows_every,
+            from_rows,
         } => {
             use wakesteer_sim::loads::check::{default_settings, run_check, CheckCondition};
             let sur = wakesteer_sim::loads::surrogate::DelSurrogate::open(&surrogate)?;
+            if let Some(rows) = from_rows {
+                let text = std::fs::read_to_string(&rows)
+                    .map_err(|e| format!("{}: {e}", rows.display()))?;
+                let (stats, _) = wakesteer_sim::loads::check::agreement_from_rows(&text, &sur)?;
+                for ((ws, ti), s) in stats {
+                    println!(
+                        "{ws} m/s, TI {ti}: Delta |surrogate - rainflow| mean {:.2} pp, worst {:.2} pp; per-turbine mean DEL worst {:.1} %",
+                        s.mean_abs_diff_pp, s.worst_abs_diff_pp, s.worst_del_pct
+                    );
+                }
+                return Ok(());
+            }
             let conds: Vec<CheckCondition> = conditions
                 .iter()
                 .map(|c| {

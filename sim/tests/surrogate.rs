@@ -67,14 +67,20 @@ fn shipped_surrogate_tracks_the_rainflow_delta_on_recorded_check_rows() {
     let text = std::fs::read_to_string(dir.join("del_surrogate_check.csv")).unwrap();
     let (stats, worst_rel) =
         wakesteer_sim::loads::check::agreement_from_rows(&text, &s).expect("rows parse");
-    assert!(worst_rel < 1e-3, "shipped surrogate differs from the recorded one by {worst_rel}");
+    assert!(
+        worst_rel < 1e-3,
+        "shipped surrogate differs from the recorded one by {worst_rel}"
+    );
     assert_eq!(stats.len(), 2, "both conditions recorded");
     for ((ws, ti), st) in stats {
         assert!(
             st.mean_abs_diff_pp <= SUBSET_MEAN_PP && st.worst_abs_diff_pp <= SUBSET_WORST_PP,
             "{ws} m/s TI {ti}: {st:?}"
         );
-        assert!(st.worst_del_pct <= SUBSET_DEL_PCT, "{ws} m/s TI {ti}: {st:?}");
+        assert!(
+            st.worst_del_pct <= SUBSET_DEL_PCT,
+            "{ws} m/s TI {ti}: {st:?}"
+        );
     }
 }
 

@@ -11,16 +11,23 @@ use wakesteer_sim::bench::thread_cpu_s;
 use wakesteer_sim::loads::surrogate::DelSurrogate;
 use wakesteer_sim::FarmModels;
 
-/// CPU cost of one environment step (both farms over one control interval, DELs, reward)
-/// on the calling thread, s, after the developed-flow spin-up, with random setpoints.
-pub fn env_step_cpu_s(cfg: &Config, estimator: DelEstimator, steps: usize) -> Result<f64, String> {
+/// CPU cost on the calling thread, s: the developed-flow spin-up of one box (with the
+/// observation warm-up), and one environment step (both farms over one control interval,
+/// DELs, reward) after it, with random setpoints.
+pub fn env_step_cpu_s(
+    cfg: &Config,
+    estimator: DelEstimator,
+    steps: usize,
+) -> Result<(f64, f64), String> {
     let mut e = cfg.env.clone();
     e.del_estimator = estimator;
     let turb = train::pool_box(cfg, e.box_seed)?;
     let models = Arc::new(FarmModels::new(&farm_config(&e), 1));
     let sur = Arc::new(DelSurrogate::open(Path::new(&e.surrogate))?);
+    let t_spin = thread_cpu_s();
     let mut env = FarmEnv::developed(&e, turb, models, sur, estimator == DelEstimator::Rainflow);
     env.reset();
+    let spin = thread_cpu_s() - t_spin;
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
     let t0 = thread_cpu_s();
     for _ in 0..steps {
@@ -29,7 +36,7 @@ pub fn env_step_cpu_s(cfg: &Config, estimator: DelEstimator, steps: usize) -> Re
             .collect();
         env.step(&a).map_err(|x| x.to_string())?;
     }
-    Ok((thread_cpu_s() - t0) / steps.max(1) as f64)
+    Ok((spin, (thread_cpu_s() - t0) / steps.max(1) as f64))
 }
 
 /// Training throughput with updates, environment steps per second of wall time.

@@ -229,8 +229,16 @@ fn run(cli: Cli) -> Result<(), String> {
                 full as f64 / sps / 60.0
             );
             // The DEL estimators, same run: one environment step on one thread, then training.
-            let sur = bench::env_step_cpu_s(&cfg, DelEstimator::Surrogate, env_steps)?;
-            let rf = bench::env_step_cpu_s(&cfg, DelEstimator::Rainflow, env_steps)?;
+            let (spin_sur, sur) = bench::env_step_cpu_s(&cfg, DelEstimator::Surrogate, env_steps)?;
+            let (spin_rf, rf) = bench::env_step_cpu_s(&cfg, DelEstimator::Rainflow, env_steps)?;
+            println!(
+                "  developed-flow spin-up + warm-up of one box (once per box, cached), CPU: {:.0} ms (surrogate), {:.0} ms (rainflow); for the pool of {}: {:.1} s / {:.1} s",
+                spin_sur * 1e3,
+                spin_rf * 1e3,
+                cfg.env.box_pool,
+                spin_sur * cfg.env.box_pool as f64,
+                spin_rf * cfg.env.box_pool as f64
+            );
             println!(
                 "  one environment step (both farms, 10 s, DELs, reward), CPU: surrogate {:.2} ms, rainflow {:.2} ms ({:.1}x the surrogate)",
                 sur * 1e3,

@@ -163,4 +163,30 @@ mod tests {
             vec![0.0, 2.0, 1.0, 3.0]
         );
     }
+
+    #[test]
+    fn counter_reuses_its_buffers() {
+        // A window's worth of samples never grows the buffers reserved for it, so the
+        // in-the-loop DEL allocates nothing after construction.
+        let mut c = RainflowCounter::with_capacity(6000);
+        let caps = (c.turning.capacity(), c.stack.capacity());
+        let mut state = 12345u64;
+        let x: Vec<f64> = (0..6000)
+            .map(|_| {
+                state = state
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                (state >> 11) as f64 / (1u64 << 53) as f64
+            })
+            .collect();
+        for _ in 0..3 {
+            let d = c.del(x.iter().copied(), 10.0, 600.0);
+            assert!(d.is_finite() && d > 0.0);
+            assert_eq!((c.turning.capacity(), c.stack.capacity()), caps);
+        }
+        assert_eq!(
+            c.del(x.iter().copied(), 10.0, 600.0),
+            damage_equivalent_load(&x, 10.0, 600.0)
+        );
+    }
 }

@@ -1,5 +1,6 @@
 //! PNG plots of simulated time series (plotters; text in DejaVu Sans from the system).
 
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -143,6 +144,44 @@ pub fn panels_png(
     Ok(())
 }
 
+/// The chart type of every panel here.
+type Chart<'a, 'b> =
+    ChartContext<'a, BitMapBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// A legend box in one corner.
+fn draw_legend<'a, 'b: 'a>(
+    c: &mut Chart<'a, 'b>,
+    pos: SeriesLabelPosition,
+    size: u32,
+) -> Result<(), String> {
+    c.configure_series_labels()
+        .position(pos)
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .label_font(("sans-serif", size))
+        .draw()
+        .map_err(|e| e.to_string())
+}
+
+/// (min, max) of the finite values, widened by `pad` of the span on each side; a unit
+/// range around them when they are empty or all equal.
+fn padded_range(values: impl Iterator<Item = f64>, pad: f64) -> (f64, f64) {
+    let (lo, hi) = values
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        });
+    let (lo, hi) = if lo.is_finite() && hi > lo {
+        (lo, hi)
+    } else if lo.is_finite() {
+        (lo - 1.0, lo + 1.0)
+    } else {
+        (0.0, 1.0)
+    };
+    let w = pad * (hi - lo);
+    (lo - w, hi + w)
+}
+
 /// One scatter panel: named point series, a 1:1 line and dashed +-`band` lines about it.
 pub struct ScatterPanel<'a> {
     /// Title.
@@ -170,17 +209,11 @@ pub fn scatter_png(path: &Path, panels: &[ScatterPanel<'_>]) -> Result<(), Strin
         .iter()
         .zip(panels)
     {
-        let all = p.series.iter().flat_map(|s| s.1.iter());
-        let (lo, hi) = all.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), q| {
-            (a.min(q.0).min(q.1), b.max(q.0).max(q.1))
-        });
-        let (lo, hi) = if lo.is_finite() && hi > lo {
-            (lo, hi)
-        } else {
-            (0.0, 1.0)
-        };
-        let pad = 0.08 * (hi - lo);
-        let (lo, hi) = (lo - pad, hi + pad);
+        let all = p
+            .series
+            .iter()
+            .flat_map(|s| s.1.iter().flat_map(|q| [q.0, q.1]));
+        let (lo, hi) = padded_range(all, 0.08);
         let mut c = ChartBuilder::on(area)
             .caption(p.title, ("sans-serif", 18))
             .margin(10)
@@ -225,13 +258,7 @@ pub fn scatter_png(path: &Path, panels: &[ScatterPanel<'_>]) -> Result<(), Strin
                 .label(name.as_str())
                 .legend(move |(x, y)| Circle::new((x + 8, y), 5, col.filled()));
         }
-        c.configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 14))
-            .draw()
-            .map_err(|e| e.to_string())?;
+        draw_legend(&mut c, SeriesLabelPosition::UpperLeft, 14)?;
     }
     root.present().map_err(|e| e.to_string())?;
     Ok(())
@@ -264,29 +291,13 @@ pub fn line_panels_png(path: &Path, x_label: &str, panels: &[LinePanel<'_>]) -> 
         .zip(panels)
     {
         let xs = p.series.iter().flat_map(|s| s.3.iter().map(|q| q.0));
-        let (x0, x1) = xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
-            (a.min(x), b.max(x))
-        });
-        let (x0, x1) = if x0.is_finite() && x1 > x0 {
-            (x0, x1)
-        } else {
-            (0.0, 1.0)
-        };
+        let (x0, x1) = padded_range(xs, 0.0);
         let ys = p
             .series
             .iter()
             .flat_map(|s| s.3.iter().map(|q| q.1))
             .chain(p.hlines.iter().map(|h| h.1));
-        let (lo, hi) = ys.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| {
-            (a.min(y), b.max(y))
-        });
-        let (lo, hi) = if lo.is_finite() && hi > lo {
-            (lo, hi)
-        } else {
-            (lo.min(0.0) - 1.0, hi.max(0.0) + 1.0)
-        };
-        let pad = 0.06 * (hi - lo);
-        let (lo, hi) = (lo - pad, hi + pad);
+        let (lo, hi) = padded_range(ys, 0.06);
         let mut c = ChartBuilder::on(area)
             .caption(p.title, ("sans-serif", 18))
             .margin(8)
@@ -327,13 +338,7 @@ pub fn line_panels_png(path: &Path, x_label: &str, panels: &[LinePanel<'_>]) -> 
                 .label(name.as_str())
                 .legend(|(x, y)| PathElement::new([(x, y), (x + 18, y)], RED.stroke_width(2)));
         }
-        c.configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 13))
-            .draw()
-            .map_err(|e| e.to_string())?;
+        draw_legend(&mut c, SeriesLabelPosition::UpperRight, 13)?;
     }
     root.present().map_err(|e| e.to_string())?;
     Ok(())
@@ -366,14 +371,7 @@ pub fn histogram_png(path: &Path, panels: &[HistPanel<'_>]) -> Result<(), String
         .zip(panels)
     {
         let xs = p.values.iter().copied().chain(p.vlines.iter().map(|v| v.1));
-        let (lo, hi) = xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
-            (a.min(x), b.max(x))
-        });
-        let (lo, hi) = if lo.is_finite() && hi > lo {
-            (lo, hi)
-        } else {
-            (lo.min(0.0) - 1.0, hi.max(0.0) + 1.0)
-        };
+        let (lo, hi) = padded_range(xs, 0.0);
         let bins = p.bins.max(1);
         let width = (hi - lo) / bins as f64;
         let mut counts = vec![0usize; bins];
@@ -410,13 +408,7 @@ pub fn histogram_png(path: &Path, panels: &[HistPanel<'_>]) -> Result<(), String
                 .label(name.as_str())
                 .legend(move |(x, y)| PathElement::new([(x, y), (x + 18, y)], col.stroke_width(2)));
         }
-        c.configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 13))
-            .draw()
-            .map_err(|e| e.to_string())?;
+        draw_legend(&mut c, SeriesLabelPosition::UpperRight, 13)?;
     }
     root.present().map_err(|e| e.to_string())?;
     Ok(())

@@ -264,6 +264,9 @@ pub fn scatter_png(path: &Path, panels: &[ScatterPanel<'_>]) -> Result<(), Strin
     Ok(())
 }
 
+/// A named line: (legend, colour index, dashed, points).
+pub type NamedLine = (String, usize, bool, Vec<(f64, f64)>);
+
 /// One line panel: named series (colour index, dashed?), horizontal reference lines and a
 /// shaded x range (the analysis region).
 pub struct LinePanel<'a> {
@@ -271,8 +274,8 @@ pub struct LinePanel<'a> {
     pub title: &'a str,
     /// y label.
     pub y_label: &'a str,
-    /// (legend, colour index, dashed, points).
-    pub series: Vec<(String, usize, bool, Vec<(f64, f64)>)>,
+    /// The lines.
+    pub series: Vec<NamedLine>,
     /// (legend, y) horizontal lines, drawn red.
     pub hlines: Vec<(String, f64)>,
     /// Shaded x range.

@@ -60,7 +60,12 @@ fn eval_reports_both_estimators_and_the_real_controller_status() {
     let text = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
     let mut lines = text.lines();
     let cols: Vec<&str> = lines.next().unwrap().split(',').collect();
-    for c in ["del_rainflow_agent_0", "del_rainflow_baseline_2", "status_1", "delta_rainflow_pct"] {
+    for c in [
+        "del_rainflow_agent_0",
+        "del_rainflow_baseline_2",
+        "status_1",
+        "delta_rainflow_pct",
+    ] {
         assert!(cols.contains(&c), "no column {c}");
     }
     let st = cols.iter().position(|c| *c == "status").unwrap();
@@ -75,7 +80,9 @@ fn eval_reports_both_estimators_and_the_real_controller_status() {
     let md = s.markdown(&out, Some(1000), 400.0, 200.0, &cfg);
     assert!(md.contains("rainflow (load model)") && md.contains("within Delta_max"));
     // Box seeds 1..=60 are the paper config's training pool.
-    assert!(check_unseen_box(&cfg, 60).unwrap_err().contains("training pool"));
+    assert!(check_unseen_box(&cfg, 60)
+        .unwrap_err()
+        .contains("training pool"));
     assert!(check_unseen_box(&cfg, 1000).is_ok());
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -224,17 +224,23 @@ pub fn summarise(
     (base, results)
 }
 
+/// One condition of the check: the condition, the baseline's per-turbine mean DELs
+/// (rainflow, surrogate), one result per setting, and the raw box runs.
+pub type ConditionResult = (
+    CheckCondition,
+    (Vec<f64>, Vec<f64>),
+    Vec<SettingResult>,
+    Vec<BoxRun>,
+);
+
+/// Summary numbers per condition, keyed by (wind speed m/s, TI).
+pub type ConditionStats = ((f64, f64), CheckStats);
+
 /// The whole check: conditions x held-out boxes, in parallel.
 #[derive(Clone, Debug)]
 pub struct CheckReport {
-    /// Per condition: (condition, baseline per-turbine DELs (rainflow, surrogate), results,
-    /// raw box runs).
-    pub conditions: Vec<(
-        CheckCondition,
-        (Vec<f64>, Vec<f64>),
-        Vec<SettingResult>,
-        Vec<BoxRun>,
-    )>,
+    /// Per condition.
+    pub conditions: Vec<ConditionResult>,
     /// Box seeds used.
     pub box_seeds: Vec<u64>,
     /// Settings.
@@ -483,7 +489,7 @@ pub struct CheckStats {
 pub fn agreement_from_rows(
     text: &str,
     surrogate: &DelSurrogate,
-) -> Result<(Vec<((f64, f64), CheckStats)>, f64), String> {
+) -> Result<(Vec<ConditionStats>, f64), String> {
     let (stats, _, worst) = agreement_detail_from_rows(text, surrogate)?;
     Ok((stats, worst))
 }
@@ -493,11 +499,10 @@ pub fn agreement_from_rows(
 pub type RowsDetail = ((f64, f64), i64, f64, f64, Vec<f64>, Vec<f64>);
 
 /// [`agreement_from_rows`] with the per-setting lines.
-#[allow(clippy::type_complexity)]
 pub fn agreement_detail_from_rows(
     text: &str,
     surrogate: &DelSurrogate,
-) -> Result<(Vec<((f64, f64), CheckStats)>, Vec<RowsDetail>, f64), String> {
+) -> Result<(Vec<ConditionStats>, Vec<RowsDetail>, f64), String> {
     let mut detail = Vec::new();
     use std::collections::BTreeMap;
     let mut lines = text.lines();
@@ -521,9 +526,10 @@ pub fn agreement_detail_from_rows(
         .map(|f| col(f))
         .collect::<Result<_, _>>()?;
     let (cps, crf) = (col("del_surrogate")?, col("del_rainflow")?);
-    // (ws, ti) -> (box, setting, t) -> per turbine (surrogate, rainflow)
+    // (ws, ti) bits -> (box, setting, t) -> per turbine (turbine, surrogate, rainflow)
     type Key = (i64, i64, i64);
-    let mut by: BTreeMap<(u64, u64), BTreeMap<Key, Vec<(usize, f64, f64)>>> = BTreeMap::new();
+    type Steps = BTreeMap<Key, Vec<(usize, f64, f64)>>;
+    let mut by: BTreeMap<(u64, u64), Steps> = BTreeMap::new();
     let mut worst_file = 0.0f64;
     for (k, l) in lines.enumerate().filter(|(_, l)| !l.trim().is_empty()) {
         let v: Vec<&str> = l.split(',').collect();

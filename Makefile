@@ -25,4 +25,4 @@ bench: measure
 surrogate: setup
 	cargo run --release -p wakesteer-sim -- loads-dataset --cases 1200 --boxes 30 --seed 1 --out sim/data/del_loads.csv
 	bash -c 'source scripts/libtorch-env.sh && cargo run --release -p wakesteer-trainer -- surrogate fit --data sim/data/del_loads.csv --out sim/data/del_surrogate.bin --holdout-out sim/data/del_surrogate_holdout.csv'
-	cargo run --release -p wakesteer-sim -- surrogate-check --surrogate sim/data/del_surrogate.bin --out docs/validation-data/surrogate_check.csv --md-out docs/validation-data/surrogate_check.md --plot docs/figures/loads_surrogate_check.png --rows-out sim/data/del_surrogate_check.csv --rows-boxes 3 --rows-every 20
+	cargo run --release -p wakesteer-sim -- surrogate-check --surrogate sim/data/del_surrogate.bin --boxes 12 --out docs/validation-data/surrogate_check.csv --md-out docs/validation-data/surrogate_check.md --plot docs/figures/loads_surrogate_check.png --rows-out sim/data/del_surrogate_check.csv --rows-boxes 3 --rows-every 20

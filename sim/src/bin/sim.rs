@@ -176,7 +176,7 @@ enum Command {
         #[arg(long, value_delimiter = ',', default_values_t = ["10:0.05".to_string(), "8:0.08".to_string()])]
         conditions: Vec<String>,
         /// Held-out boxes per condition (paper grid, seeds from --box-seed).
-        #[arg(long, default_value_t = 6)]
+        #[arg(long, default_value_t = 12)]
         boxes: usize,
         /// First box seed (keep it outside every training pool and the surrogate data).
         #[arg(long, default_value_t = 9001)]

@@ -170,8 +170,10 @@ pub struct SacConfig {
     pub target_network_frequency: usize,
     /// Tune the entropy coefficient toward target -|A|.
     pub autotune: bool,
-    /// Entropy coefficient when not tuned (and its start value).
+    /// Entropy coefficient when not tuned (CleanRL 0.2).
     pub alpha: f64,
+    /// Start value of the tuned entropy coefficient (CleanRL: 1, i.e. log alpha = 0).
+    pub alpha_init: f64,
 }
 
 impl Default for SacConfig {
@@ -190,6 +192,7 @@ impl Default for SacConfig {
             target_network_frequency: 1,
             autotune: true,
             alpha: 0.2,
+            alpha_init: 1.0,
         }
     }
 }
@@ -204,7 +207,8 @@ pub struct TrainConfig {
     pub seed: u64,
     /// Intra-op threads of libtorch.
     pub torch_threads: i32,
-    /// Gradient steps per vector-environment step (one per environment step by default).
+    /// Gradient steps (per agent) per vector-environment step, as in CleanRL's vectorised
+    /// loop: with 15 environments, one update per 15 environment steps by default.
     pub updates_per_step: usize,
     /// Write a checkpoint every this many episodes (reset intervals).
     pub checkpoint_every_episodes: usize,

@@ -12,13 +12,38 @@ use tch::{Kind, Tensor};
 const LOG_STD_MIN: f64 = -5.0;
 const LOG_STD_MAX: f64 = 2.0;
 
+/// A linear layer initialised as PyTorch's `nn.Linear` (and so CleanRL): weights and bias
+/// uniform in +-1/sqrt(fan_in). tch's default weight init is Kaiming-uniform with the ReLU
+/// gain, bound sqrt(6/fan_in), about 2.4x larger.
+pub fn torch_linear<'a>(
+    p: impl std::borrow::Borrow<nn::Path<'a>>,
+    inputs: i64,
+    outputs: i64,
+) -> nn::Linear {
+    let bound = 1.0 / (inputs as f64).sqrt();
+    let init = nn::Init::Uniform {
+        lo: -bound,
+        up: bound,
+    };
+    nn::linear(
+        p,
+        inputs,
+        outputs,
+        nn::LinearConfig {
+            ws_init: init,
+            bs_init: Some(init),
+            bias: true,
+        },
+    )
+}
+
 fn mlp(p: nn::Path, inputs: i64, hidden: i64, outputs: i64) -> nn::Sequential {
     nn::seq()
-        .add(nn::linear(&p / "fc1", inputs, hidden, Default::default()))
+        .add(torch_linear(&p / "fc1", inputs, hidden))
         .add_fn(|x| x.relu())
-        .add(nn::linear(&p / "fc2", hidden, hidden, Default::default()))
+        .add(torch_linear(&p / "fc2", hidden, hidden))
         .add_fn(|x| x.relu())
-        .add(nn::linear(&p / "fc3", hidden, outputs, Default::default()))
+        .add(torch_linear(&p / "fc3", hidden, outputs))
 }
 
 /// The actor's layers (kept separately so the mean head can be exported).
@@ -36,10 +61,10 @@ pub struct Actor {
 impl Actor {
     fn new(p: &nn::Path, obs_dim: i64, hidden: i64) -> Self {
         Actor {
-            fc1: nn::linear(p / "fc1", obs_dim, hidden, Default::default()),
-            fc2: nn::linear(p / "fc2", hidden, hidden, Default::default()),
-            fc_mean: nn::linear(p / "fc_mean", hidden, 1, Default::default()),
-            fc_logstd: nn::linear(p / "fc_logstd", hidden, 1, Default::default()),
+            fc1: torch_linear(p / "fc1", obs_dim, hidden),
+            fc2: torch_linear(p / "fc2", hidden, hidden),
+            fc_mean: torch_linear(p / "fc_mean", hidden, 1),
+            fc_logstd: torch_linear(p / "fc_logstd", hidden, 1),
         }
     }
 
@@ -206,9 +231,16 @@ impl Sac {
         let q2_target = mlp(target_vs.root() / "q2", obs_dim + 1, cfg.hidden, 1);
         target_vs.copy(&q_vs).map_err(|e| e.to_string())?;
         let alpha_vs = nn::VarStore::new(dev);
+        // CleanRL: a tuned coefficient starts at alpha = 1 (log_alpha = 0); a fixed one is
+        // `alpha`.
+        let alpha0 = if cfg.autotune {
+            cfg.alpha_init
+        } else {
+            cfg.alpha
+        };
         let log_alpha = alpha_vs
             .root()
-            .var("log_alpha", &[1], nn::Init::Const(cfg.alpha.ln()));
+            .var("log_alpha", &[1], nn::Init::Const(alpha0.ln()));
         let actor_opt = Adam::new(&actor_vs, "actor", cfg.policy_lr);
         let q_opt = Adam::new(&q_vs, "q", cfg.q_lr);
         let alpha_opt = if cfg.autotune {

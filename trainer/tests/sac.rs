@@ -143,3 +143,45 @@ fn exported_actor_matches_tch_and_the_runtime() {
     eprintln!("runtime vs tch over {n} observations: max |diff| {worst:.2e}");
     assert!(worst <= 1e-5, "{worst}");
 }
+
+/// CleanRL parity, pinned: every linear layer starts as PyTorch's `nn.Linear` (weights and
+/// bias uniform in +-1/sqrt(fan_in), not tch's Kaiming bound sqrt(6/fan_in)), and a tuned
+/// entropy coefficient starts at alpha = 1 (a fixed one is `alpha`).
+#[test]
+fn initialisation_and_entropy_start_are_cleanrls() {
+    let _g = TORCH_RNG.lock().unwrap_or_else(|e| e.into_inner());
+    tch::manual_seed(11);
+    let cfg = SacConfig::default();
+    let sac = Sac::new(&cfg, 6).unwrap();
+    assert_eq!(sac.alpha(), 1.0);
+    let mut seen = 0;
+    for (name, t) in sac.state() {
+        let dims = t.size();
+        let network = ["actor.", "q.", "target."]
+            .iter()
+            .any(|p| name.starts_with(p));
+        if !(network && name.ends_with("weight") && dims.len() == 2) {
+            continue;
+        }
+        let fan_in = dims[1] as f64;
+        let bound = 1.0 / fan_in.sqrt();
+        let max = t.abs().max().double_value(&[]);
+        assert!(
+            max <= bound + 1e-7,
+            "{name}: max |w| {max} > 1/sqrt({fan_in})"
+        );
+        if dims[0] * dims[1] >= 256 {
+            assert!(
+                max > 0.9 * bound,
+                "{name}: max |w| {max} far below the bound {bound}"
+            );
+        }
+        seen += 1;
+    }
+    assert!(seen >= 10, "only {seen} weight tensors checked");
+    let fixed = SacConfig {
+        autotune: false,
+        ..SacConfig::default()
+    };
+    assert!((Sac::new(&fixed, 6).unwrap().alpha() - 0.2).abs() < 1e-7);
+}

@@ -13,6 +13,7 @@ pub mod bench;
 pub mod farm;
 pub mod loads;
 pub mod mann;
+pub mod parallel;
 pub mod plot;
 pub mod pool;
 pub mod sensors;

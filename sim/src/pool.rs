@@ -29,6 +29,22 @@ impl BoxSpec {
         }
     }
 
+    /// A small box for tests and quick looks: 1024 x 32 x 32 at 3 x 8 x 8 m (3 km by 256 m by
+    /// 256 m), the paper's Mann parameters.
+    pub fn small(ws_ms: f64, ti: f64) -> Self {
+        BoxSpec {
+            grid: BoxGrid {
+                nx: 1024,
+                ny: 32,
+                nz: 32,
+                dx: 3.0,
+                dy: 8.0,
+                dz: 8.0,
+            },
+            ..Self::paper(ws_ms, ti)
+        }
+    }
+
     /// File name for `seed`.
     pub fn file_name(&self, seed: u64) -> String {
         let g = &self.grid;

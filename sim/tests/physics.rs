@@ -10,23 +10,8 @@ use wakesteer_sim::{BoxGrid, Deflection, Farm, FarmConfig, FarmModels, Turbulenc
 /// A small box (1024 x 32 x 32, 3 x 8 x 8 m: 3 km by 256 m by 256 m), TI 5 % at 10 m/s.
 fn test_box() -> Arc<TurbulenceBox> {
     static B: OnceLock<Arc<TurbulenceBox>> = OnceLock::new();
-    B.get_or_init(|| {
-        let grid = BoxGrid {
-            nx: 1024,
-            ny: 32,
-            nz: 32,
-            dx: 3.0,
-            dy: 8.0,
-            dz: 8.0,
-        };
-        BoxSpec {
-            grid,
-            ..BoxSpec::paper(10.0, 0.05)
-        }
-        .generate(3)
-        .shared()
-    })
-    .clone()
+    B.get_or_init(|| BoxSpec::small(10.0, 0.05).generate(3).shared())
+        .clone()
 }
 
 /// Mean power per turbine over [t_from, duration].

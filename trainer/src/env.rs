@@ -68,9 +68,7 @@ pub struct DelPair {
 
 impl DelPair {
     fn new(agent: Vec<f64>, baseline: Vec<f64>) -> Self {
-        let max = |v: &[f64]| v.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-        let (a, b) = (max(&agent), max(&baseline));
-        let delta_pct = if b > 0.0 { 100.0 * (a / b - 1.0) } else { 0.0 };
+        let delta_pct = wakesteer_sim::loads::max_to_max_delta_pct(&agent, &baseline);
         DelPair {
             agent,
             baseline,

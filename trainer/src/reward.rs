@@ -35,13 +35,7 @@ pub fn reward(
     } else {
         0.0
     };
-    let max = |v: &[f64]| v.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-    let (da, db) = (max(del_agent), max(del_baseline));
-    let delta_pct = if db > 0.0 && da.is_finite() {
-        100.0 * (da / db - 1.0)
-    } else {
-        0.0
-    };
+    let delta_pct = wakesteer_sim::loads::max_to_max_delta_pct(del_agent, del_baseline);
     let r_penalty = match delta_max_pct {
         Some(dm) if delta_pct > dm => dm - delta_pct,
         _ => 0.0,

@@ -8,7 +8,7 @@ use wakesteer_export::runtime::{Controller, Policy, ScadaSample};
 use wakesteer_export::{build_blob, synthetic, AlignedBytes, PolicySpec, Provenance};
 use wakesteer_sim::loads::surrogate::DelSurrogate;
 use wakesteer_sim::pool::BoxSpec;
-use wakesteer_sim::{BoxGrid, Farm, FarmModels, TurbulenceBox};
+use wakesteer_sim::{Farm, FarmModels, TurbulenceBox};
 use wakesteer_trainer::config::{DelEstimator, EnvConfig};
 use wakesteer_trainer::env::{farm_config, header_for, EnvError, FarmEnv};
 
@@ -24,20 +24,7 @@ fn parts() -> (
         ..EnvConfig::default()
     };
     cfg.surrogate = concat!(env!("CARGO_MANIFEST_DIR"), "/../sim/data/del_surrogate.bin").into();
-    let grid = BoxGrid {
-        nx: 1024,
-        ny: 32,
-        nz: 32,
-        dx: 3.0,
-        dy: 8.0,
-        dz: 8.0,
-    };
-    let turb = BoxSpec {
-        grid,
-        ..BoxSpec::paper(10.0, 0.05)
-    }
-    .generate(2)
-    .shared();
+    let turb = BoxSpec::small(10.0, 0.05).generate(2).shared();
     let models = Arc::new(FarmModels::new(&farm_config(&cfg), 1));
     let sur = Arc::new(DelSurrogate::open(std::path::Path::new(&cfg.surrogate)).unwrap());
     (cfg, turb, models, sur)

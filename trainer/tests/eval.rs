@@ -6,7 +6,6 @@
 use std::sync::Arc;
 use wakesteer_export::{build_blob, synthetic, PolicySpec, Provenance};
 use wakesteer_sim::pool::BoxSpec;
-use wakesteer_sim::BoxGrid;
 use wakesteer_trainer::config::Config;
 use wakesteer_trainer::env::header_for;
 use wakesteer_trainer::eval::{check_unseen_box, evaluate};
@@ -32,20 +31,7 @@ fn eval_reports_both_estimators_and_the_real_controller_status() {
     );
     let policy = dir.join("policy.bin");
     std::fs::write(&policy, build_blob(&spec).unwrap()).unwrap();
-    let grid = BoxGrid {
-        nx: 1024,
-        ny: 32,
-        nz: 32,
-        dx: 3.0,
-        dy: 8.0,
-        dz: 8.0,
-    };
-    let turb = BoxSpec {
-        grid,
-        ..BoxSpec::paper(10.0, 0.05)
-    }
-    .generate(4)
-    .shared();
+    let turb = BoxSpec::small(10.0, 0.05).generate(4).shared();
     let out = dir.join("eval");
     let s = evaluate(&cfg, &policy, Arc::clone(&turb), 400.0, 200.0, &out).unwrap();
     assert_eq!(s.analysis_steps, 21);

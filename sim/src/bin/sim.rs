@@ -534,30 +534,19 @@ fn run(cli: Cli) -> Result<(), String> {
             let box_ids: Vec<usize> = (0..boxes).collect();
             let list = random_farm_cases(cases, seed, &box_ids);
             let pb = bar(cases as u64, "farm load cases");
-            let threads = threads.max(1);
-            let next = std::sync::atomic::AtomicUsize::new(0);
-            let mut rows: Vec<Option<String>> = vec![None; cases];
-            let slots = std::sync::Mutex::new(&mut rows);
-            std::thread::scope(|sc| {
-                for _ in 0..threads {
-                    let (list, base, pb, next, slots) = (&list, &base, &pb, &next, &slots);
-                    sc.spawn(move || loop {
-                        let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                        let Some(case) = list.get(k) else { break };
-                        let text: Vec<String> = simulate_farm_case(case, base)
-                            .iter()
-                            .map(|r| r.csv_row(case))
-                            .collect();
-                        slots.lock().expect("rows")[k] = Some(text.join("\n"));
-                        pb.inc(1);
-                    });
-                }
+            let rows = wakesteer_sim::parallel::map_in_order(&list, threads, |case| {
+                let text: Vec<String> = simulate_farm_case(case, &base)
+                    .iter()
+                    .map(|r| r.csv_row(case))
+                    .collect();
+                pb.inc(1);
+                text.join("\n")
             });
             pb.finish_and_clear();
             let mut text = String::from(FARM_CSV_HEADER);
             text.push('\n');
             let mut n_rows = 0;
-            for r in rows.into_iter().flatten() {
+            for r in rows {
                 n_rows += r.lines().count();
                 text.push_str(&r);
                 text.push('\n');

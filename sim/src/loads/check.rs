@@ -136,11 +136,8 @@ pub fn run_box(
     }
 }
 
-/// Max-to-max DEL increase, percent points.
-pub fn delta_pct(agent: &[f64], baseline: &[f64]) -> f64 {
-    let max = |v: &[f64]| v.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-    100.0 * (max(agent) / max(baseline) - 1.0)
-}
+/// Max-to-max DEL increase, percent points (the reward's definition, shared).
+pub use super::max_to_max_delta_pct as delta_pct;
 
 /// The check's result for one setting, averaged over steps and boxes.
 #[derive(Clone, Debug)]
@@ -264,36 +261,27 @@ pub fn run_check(
     let jobs: Vec<(usize, u64)> = (0..conditions.len())
         .flat_map(|c| box_seeds.iter().map(move |&s| (c, s)))
         .collect();
-    let next = std::sync::atomic::AtomicUsize::new(0);
-    let results: std::sync::Mutex<Vec<Option<Result<BoxRun, String>>>> =
-        std::sync::Mutex::new(vec![None; jobs.len()]);
-    std::thread::scope(|sc| {
-        for _ in 0..threads.max(1) {
-            sc.spawn(|| loop {
-                let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                let Some(&(c, seed)) = jobs.get(k) else { break };
-                let cond = conditions[c];
-                let r = open_box(cond, seed).map(|turb| {
-                    run_box(
-                        cond,
-                        turb,
-                        surrogate,
-                        settings,
-                        duration_s,
-                        analysis_from_s,
-                        10.0,
-                    )
-                });
-                results.lock().expect("results")[k] = Some(r);
-                progress();
-            });
-        }
-    });
-    let mut runs = results.into_inner().expect("results").into_iter();
+    let mut runs = crate::parallel::map_in_order(&jobs, threads, |&(c, seed)| {
+        let cond = conditions[c];
+        let r = open_box(cond, seed).map(|turb| {
+            run_box(
+                cond,
+                turb,
+                surrogate,
+                settings,
+                duration_s,
+                analysis_from_s,
+                10.0,
+            )
+        });
+        progress();
+        r
+    })
+    .into_iter();
     let mut out = Vec::new();
     for &cond in conditions {
         let box_runs: Vec<BoxRun> = (0..box_seeds.len())
-            .map(|_| runs.next().flatten().expect("every job ran"))
+            .map(|_| runs.next().expect("one run per job"))
             .collect::<Result<_, _>>()?;
         let (base, res) = summarise(&box_runs, settings);
         out.push((cond, base, res, box_runs));

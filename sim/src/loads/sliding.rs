@@ -66,9 +66,7 @@ impl SlidingDel {
 
     /// The samples in time order.
     pub fn samples(&self) -> impl Iterator<Item = f64> + '_ {
-        let n = self.buf.len();
-        let first = (self.head + n - self.filled) % n;
-        (0..self.filled).map(move |k| self.buf[(first + k) % n])
+        in_time_order(&self.buf, self.head, self.filled)
     }
 
     /// Rainflow DEL over the window, kNm (Wöhler m = 10; N_ref = 600 per 10 minutes, scaled
@@ -78,12 +76,16 @@ impl SlidingDel {
             return 0.0;
         }
         let n_ref = N_REF_10MIN * (self.filled as f64 / self.rate_hz) / 600.0;
-        let n = self.buf.len();
-        let first = (self.head + n - self.filled) % n;
-        let (buf, filled) = (&self.buf, self.filled);
-        let series = (0..filled).map(move |k| buf[(first + k) % n]);
+        let series = in_time_order(&self.buf, self.head, self.filled);
         self.counter.del(series, WOHLER_M_BLADE, n_ref)
     }
+}
+
+/// The `filled` newest samples of a ring buffer whose next write goes to `head`, oldest first.
+fn in_time_order(buf: &[f64], head: usize, filled: usize) -> impl Iterator<Item = f64> + '_ {
+    let n = buf.len();
+    let first = (head + n - filled) % n;
+    (0..filled).map(move |k| buf[(first + k) % n])
 }
 
 /// Blade-root flapwise loads of every turbine of one farm, each with its sliding-window DEL.

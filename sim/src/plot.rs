@@ -182,7 +182,8 @@ fn padded_range(values: impl Iterator<Item = f64>, pad: f64) -> (f64, f64) {
     (lo - w, hi + w)
 }
 
-/// One scatter panel: named point series, a 1:1 line and dashed +-`band` lines about it.
+/// One scatter panel: named point series and, for model-vs-reference checks, a 1:1 line
+/// with dashed +-`band` lines about it; red vertical reference lines.
 pub struct ScatterPanel<'a> {
     /// Title.
     pub title: &'a str,
@@ -196,6 +197,11 @@ pub struct ScatterPanel<'a> {
     pub band: f64,
     /// The band is relative (y = x (1 +- band)) instead of absolute.
     pub relative_band: bool,
+    /// Square axes with the 1:1 line (a model against its reference); false: each axis its
+    /// own range, no line.
+    pub identity: bool,
+    /// (legend, x) vertical lines, drawn red.
+    pub vlines: Vec<(String, f64)>,
 }
 
 /// Scatter panels side by side (model-vs-reference checks).
@@ -209,26 +215,41 @@ pub fn scatter_png(path: &Path, panels: &[ScatterPanel<'_>]) -> Result<(), Strin
         .iter()
         .zip(panels)
     {
-        let all = p
-            .series
-            .iter()
-            .flat_map(|s| s.1.iter().flat_map(|q| [q.0, q.1]));
-        let (lo, hi) = padded_range(all, 0.08);
+        let xs = p.series.iter().flat_map(|s| s.1.iter().map(|q| q.0));
+        let ys = p.series.iter().flat_map(|s| s.1.iter().map(|q| q.1));
+        let ((x0, x1), (y0, y1)) = if p.identity {
+            let r = padded_range(xs.chain(ys), 0.08);
+            (r, r)
+        } else {
+            (
+                padded_range(xs.chain(p.vlines.iter().map(|v| v.1)), 0.08),
+                padded_range(ys, 0.08),
+            )
+        };
+        let (lo, hi) = (x0, x1);
         let mut c = ChartBuilder::on(area)
             .caption(p.title, ("sans-serif", 18))
             .margin(10)
             .x_label_area_size(40)
             .y_label_area_size(60)
-            .build_cartesian_2d(lo..hi, lo..hi)
+            .build_cartesian_2d(x0..x1, y0..y1)
             .map_err(|e| e.to_string())?;
         c.configure_mesh()
             .x_desc(p.x_label)
             .y_desc(p.y_label)
             .draw()
             .map_err(|e| e.to_string())?;
-        c.draw_series(LineSeries::new([(lo, lo), (hi, hi)], BLACK))
-            .map_err(|e| e.to_string())?;
-        if p.band > 0.0 {
+        if p.identity {
+            c.draw_series(LineSeries::new([(lo, lo), (hi, hi)], BLACK))
+                .map_err(|e| e.to_string())?;
+        }
+        for (name, x) in &p.vlines {
+            c.draw_series(LineSeries::new([(*x, y0), (*x, y1)], RED.stroke_width(2)))
+                .map_err(|e| e.to_string())?
+                .label(name.as_str())
+                .legend(|(x, y)| PathElement::new([(x, y), (x + 18, y)], RED.stroke_width(2)));
+        }
+        if p.identity && p.band > 0.0 {
             for sgn in [-1.0, 1.0] {
                 let line: Vec<(f64, f64)> = (0..=20)
                     .map(|k| {

@@ -86,7 +86,11 @@ pub fn get_or_generate(
         }
     }
     let b = spec.generate(seed);
-    b.write(&path)?;
+    // Write under a process-unique name, then rename: a reader (or a second process
+    // generating the same box) never sees a half-written file.
+    let tmp = path.with_extension(format!("tmp{}", std::process::id()));
+    b.write(&tmp)?;
+    std::fs::rename(&tmp, &path)?;
     Ok((TurbulenceBox::open(&path, false)?, true))
 }
 

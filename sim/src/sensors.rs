@@ -1,7 +1,10 @@
 //! Rotor-sector inflow sensors: 4 sectors (left, right, top, bottom) x 15 points on the rotor
 //! disk, each point's wind speed kept over a sliding window (10 minutes by default), giving
 //! per sector the space-averaged mean wind speed and turbulence intensity the DEL surrogate
-//! takes as inputs (paper, section DEL surrogate).
+//! takes as inputs (paper, section DEL surrogate), and, beyond the paper, the standard
+//! deviation over the window of the left-right and top-bottom sector-mean differences: the
+//! rotor-scale asymmetry a blade sweeps through once per revolution (a meandering wake edge),
+//! which per-sector TIs alone do not tell apart from turbulence that moves the whole rotor.
 
 /// Sectors in output order.
 pub const SECTORS: [&str; 4] = ["left", "right", "top", "bottom"];
@@ -32,6 +35,21 @@ pub struct SectorInputs {
     pub ws_ms: [f64; 4],
     /// Turbulence intensity per sector (mean over the sector's points of std/mean).
     pub ti: [f64; 4],
+    /// Standard deviation over the window of (left - right) and (top - bottom) sector-mean
+    /// wind speed, m/s.
+    pub asym_std_ms: [f64; 2],
+}
+
+/// The two sector-mean differences of one sample: (left - right, top - bottom), m/s.
+fn sector_differences(u: &[f32; 60]) -> [f64; 2] {
+    let mean = |s: usize| {
+        u[s * POINTS_PER_SECTOR..(s + 1) * POINTS_PER_SECTOR]
+            .iter()
+            .map(|&v| v as f64)
+            .sum::<f64>()
+            / POINTS_PER_SECTOR as f64
+    };
+    [mean(0) - mean(1), mean(2) - mean(3)]
 }
 
 /// Sliding-window statistics of the 60 sensor points of one rotor.
@@ -43,6 +61,9 @@ pub struct SectorSensors {
     filled: usize,
     sum: [f64; 60],
     sumsq: [f64; 60],
+    /// Running sums of the two sector differences and of their squares.
+    diff_sum: [f64; 2],
+    diff_sumsq: [f64; 2],
     since_resum: usize,
 }
 
@@ -57,6 +78,8 @@ impl SectorSensors {
             filled: 0,
             sum: [0.0; 60],
             sumsq: [0.0; 60],
+            diff_sum: [0.0; 2],
+            diff_sumsq: [0.0; 2],
             since_resum: 0,
         }
     }
@@ -74,6 +97,11 @@ impl SectorSensors {
                 self.sum[i] -= old[i] as f64;
                 self.sumsq[i] -= (old[i] as f64).powi(2);
             }
+            let d = sector_differences(&old);
+            for k in 0..2 {
+                self.diff_sum[k] -= d[k];
+                self.diff_sumsq[k] -= d[k] * d[k];
+            }
         } else {
             self.filled += 1;
         }
@@ -82,6 +110,11 @@ impl SectorSensors {
             self.sum[i] += u[i] as f64;
             self.sumsq[i] += (u[i] as f64).powi(2);
         }
+        let d = sector_differences(u);
+        for k in 0..2 {
+            self.diff_sum[k] += d[k];
+            self.diff_sumsq[k] += d[k] * d[k];
+        }
         self.head = (self.head + 1) % self.window;
         self.since_resum += 1;
         if self.since_resum >= 4 * self.window {
@@ -89,12 +122,19 @@ impl SectorSensors {
             self.since_resum = 0;
             self.sum = [0.0; 60];
             self.sumsq = [0.0; 60];
+            self.diff_sum = [0.0; 2];
+            self.diff_sumsq = [0.0; 2];
             let n = self.filled;
             for k in 0..n {
                 let row = &self.buf[(self.head + self.window - n + k) % self.window];
                 for i in 0..60 {
                     self.sum[i] += row[i] as f64;
                     self.sumsq[i] += (row[i] as f64).powi(2);
+                }
+                let d = sector_differences(row);
+                for j in 0..2 {
+                    self.diff_sum[j] += d[j];
+                    self.diff_sumsq[j] += d[j] * d[j];
                 }
             }
         }
@@ -110,7 +150,7 @@ impl SectorSensors {
         self.filled == 0
     }
 
-    /// Sector means and TIs over the window so far.
+    /// Sector means, TIs and asymmetry spreads over the window so far.
     pub fn inputs(&self) -> SectorInputs {
         let n = self.filled.max(1) as f64;
         let mut out = SectorInputs::default();
@@ -125,6 +165,10 @@ impl SectorSensors {
             }
             out.ws_ms[s] = ws / POINTS_PER_SECTOR as f64;
             out.ti[s] = ti / POINTS_PER_SECTOR as f64;
+        }
+        for k in 0..2 {
+            let m = self.diff_sum[k] / n;
+            out.asym_std_ms[k] = (self.diff_sumsq[k] / n - m * m).max(0.0).sqrt();
         }
         out
     }
@@ -187,5 +231,38 @@ impl SlidingMean {
         } else {
             self.sum / self.filled as f64
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Left and right swing against each other (+-1 m/s about 10), top and bottom stay at 10:
+    /// the left-right difference is +-2 m/s (std 2), the top-bottom difference 0; a sliding
+    /// window that has dropped old samples gives the same as one that never held them.
+    #[test]
+    fn asymmetry_spreads_are_the_std_of_the_sector_differences() {
+        let sample = |a: f32| {
+            let mut u = [10.0f32; 60];
+            for p in 0..POINTS_PER_SECTOR {
+                u[p] = 10.0 + a;
+                u[POINTS_PER_SECTOR + p] = 10.0 - a;
+            }
+            u
+        };
+        let mut s = SectorSensors::new(4);
+        for k in 0..4 {
+            s.push(&sample(if k % 2 == 0 { 1.0 } else { -1.0 }));
+        }
+        let i = s.inputs();
+        assert!((i.asym_std_ms[0] - 2.0).abs() < 1e-9, "{:?}", i.asym_std_ms);
+        assert!(i.asym_std_ms[1].abs() < 1e-9);
+        assert!((i.ws_ms[0] - 10.0).abs() < 1e-9 && (i.ws_ms[1] - 10.0).abs() < 1e-9);
+        // Forty calm samples push the swings out of the window (and through a re-sum).
+        for _ in 0..40 {
+            s.push(&sample(0.0));
+        }
+        assert!(s.inputs().asym_std_ms[0].abs() < 1e-6);
     }
 }

@@ -19,7 +19,14 @@ fn shipped_surrogate_predicts_held_out_cases_within_its_stated_error() {
     let (mut err_sum, mut n) = (0.0, 0);
     for line in lines {
         let v: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
-        let x: [f32; SURROGATE_INPUTS] = std::array::from_fn(|k| v[at(feats[k])] as f32);
+        // The file reads the first input_dim() features; the rest stay 0.
+        let x: [f32; SURROGATE_INPUTS] = std::array::from_fn(|k| {
+            if k < s.input_dim() {
+                v[at(feats[k])] as f32
+            } else {
+                0.0
+            }
+        });
         let p = s.predict(&x);
         let recorded = v[at("pred_knm")];
         assert!(
@@ -92,3 +99,48 @@ fn shipped_surrogate_tracks_the_rainflow_delta_on_recorded_check_rows() {
 const SUBSET_MEAN_PP: f64 = 5.0;
 const SUBSET_WORST_PP: f64 = 13.5;
 const SUBSET_DEL_PCT: f64 = 18.0;
+
+/// A surrogate file of `members` one-layer networks on `inputs` features, member m returning
+/// feature m (so the ensemble's estimate is the mean of the first `members` features).
+fn picker_surrogate(inputs: usize, members: usize) -> DelSurrogate {
+    use wakesteer_export::{paper_header, Activation, ActorSpec, LayerSpec, PolicySpec, Provenance};
+    let provenance = Provenance {
+        source: 2,
+        config_hash: 0,
+        seed: 0,
+        train_steps: 0,
+        delta_max_pct: None,
+    };
+    let mut header = paper_header(members as u8, 1, provenance);
+    header.input_dim = inputs as u8;
+    let actors = (0..members)
+        .map(|m| ActorSpec {
+            turbine: m as u8,
+            layers: vec![LayerSpec {
+                inputs,
+                outputs: 1,
+                activation: Activation::Identity,
+                weights: (0..inputs).map(|k| if k == m { 1.0 } else { 0.0 }).collect(),
+                bias: vec![0.0],
+            }],
+        })
+        .collect();
+    let blob = wakesteer_export::build_blob(&PolicySpec { header, actors }).unwrap();
+    DelSurrogate::from_aligned(wakesteer_export::AlignedBytes::new(&blob)).unwrap()
+}
+
+#[test]
+fn ensembles_average_and_paper_input_files_read_the_first_nine_features() {
+    let x: [f32; SURROGATE_INPUTS] = std::array::from_fn(|k| 100.0 * (k + 1) as f32);
+    let three = picker_surrogate(SURROGATE_INPUTS, 3);
+    assert_eq!(three.members(), 3);
+    assert!((three.predict(&x) - 200.0).abs() < 1e-9, "mean of 100, 200, 300");
+    // A 9-input file ignores the asymmetry features.
+    let nine = picker_surrogate(9, 1);
+    assert_eq!(nine.input_dim(), 9);
+    let mut y = x;
+    y[9] = -5.0;
+    y[10] = 7.0;
+    assert_eq!(nine.predict(&x), nine.predict(&y));
+    assert!((nine.predict(&x) - 100.0).abs() < 1e-9);
+}

@@ -39,20 +39,24 @@ pub fn env_step_cpu_s(
     Ok((spin, (thread_cpu_s() - t0) / steps.max(1) as f64))
 }
 
-/// Training throughput with updates, environment steps per second of wall time.
-pub fn training_steps_per_s(cfg: &Config, steps: usize) -> Result<f64, String> {
+/// Training throughput with updates: environment steps per second of wall time, and the
+/// share of the wall time in (acting, stepping, updating).
+pub fn training_steps_per_s(cfg: &Config, steps: usize) -> Result<(f64, [f64; 3]), String> {
     let mut cfg = cfg.clone();
     // Learning starts after one batch's worth of steps, so the timed part has updates; two
     // boxes stand in for the pool (throughput does not depend on which box).
     cfg.sac.learning_starts = cfg.sac.batch_size.max(cfg.env.n_env);
     cfg.env.box_pool = cfg.env.box_pool.min(2);
     let out = std::env::temp_dir().join(format!(
-        "wakesteer-bench-{}-{:?}",
+        "wakesteer-bench-{}-{:?}-{}",
         std::process::id(),
-        cfg.env.del_estimator
+        cfg.env.del_estimator,
+        cfg.train.threads
     ));
     let o = train::train_steps(&cfg, "bench", &out, cfg.sac.learning_starts + steps, false);
     let _ = std::fs::remove_dir_all(&out);
     let o = o?;
-    Ok(o.learning_steps as f64 / o.learning_secs)
+    let (a, st, u) = o.phase_secs;
+    let t = o.learning_secs.max(1e-9);
+    Ok((o.learning_steps as f64 / t, [a / t, st / t, u / t]))
 }

@@ -207,6 +207,10 @@ pub struct TrainConfig {
     pub seed: u64,
     /// Intra-op threads of libtorch.
     pub torch_threads: i32,
+    /// Worker threads for stepping the environments and for the agents' updates (one
+    /// learner per thread at a time). The result does not depend on it: environments are
+    /// independent, and each update's noise is drawn on the main thread first.
+    pub threads: usize,
     /// Gradient steps (per agent) per vector-environment step, as in CleanRL's vectorised
     /// loop: with 15 environments, one update per 15 environment steps by default.
     pub updates_per_step: usize,
@@ -220,6 +224,7 @@ impl Default for TrainConfig {
             total_steps: 150_000,
             seed: 1,
             torch_threads: 1,
+            threads: 2,
             updates_per_step: 1,
             checkpoint_every_episodes: 1,
         }

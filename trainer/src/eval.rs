@@ -19,7 +19,7 @@ use wakesteer_sim::plot::{histogram_png, line_panels_png, HistPanel, LinePanel};
 use wakesteer_sim::{FarmModels, TurbulenceBox};
 
 /// One estimator's DEL figures over the analysis region.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
 pub struct EstimatorSummary {
     /// Mean DEL change per turbine (agents vs baseline), fraction.
     pub del_change: Vec<f64>,
@@ -33,8 +33,8 @@ pub struct EstimatorSummary {
     pub within_limit: f64,
 }
 
-/// Evaluation summary.
-#[derive(Clone, Debug)]
+/// Evaluation summary (also written as `summary.toml`, which `trainer reproduce` reads).
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct EvalSummary {
     /// Mean farm power gain over the baseline in the analysis region.
     pub power_gain: f64,
@@ -120,9 +120,22 @@ pub fn check_unseen_box(cfg: &Config, box_seed: u64) -> Result<(), String> {
     Ok(())
 }
 
+/// The evaluation's environment: both farms developed at zero yaw on `turb`, with the load
+/// model, reset (one warm-up step). Evaluation and the static-yaw reference start from it.
+pub fn evaluation_env(cfg: &Config, turb: Arc<TurbulenceBox>) -> Result<FarmEnv, String> {
+    let e = &cfg.env;
+    let surrogate = Arc::new(DelSurrogate::open(Path::new(&e.surrogate))?);
+    let models = Arc::new(FarmModels::new(&farm_config(e), 7));
+    let mut eval_cfg = e.clone();
+    eval_cfg.warmup_steps = 1;
+    let mut env = FarmEnv::developed(&eval_cfg, turb, models, surrogate, true);
+    env.reset();
+    Ok(env)
+}
+
 /// Evaluate `policy_path` on `turb` for `duration_s` after the developed-flow spin-up;
-/// writes `timeseries.csv`, `eval.png`, `del_timeseries.png` and `del_histogram.png` into
-/// `out` and returns the summary.
+/// writes `timeseries.csv`, `summary.toml`, `eval.png`, `del_timeseries.png` and
+/// `del_histogram.png` into `out` and returns the summary.
 pub fn evaluate(
     cfg: &Config,
     policy_path: &Path,
@@ -139,13 +152,8 @@ pub fn evaluate(
     let mut ctrls: Vec<Controller> = (0..e.n_turbines)
         .map(|t| Controller::new(&policy, t as u8).map_err(|x| x.to_string()))
         .collect::<Result<_, _>>()?;
-    let surrogate = Arc::new(DelSurrogate::open(Path::new(&e.surrogate))?);
-    let models = Arc::new(FarmModels::new(&farm_config(e), 7));
-    let mut eval_cfg = e.clone();
-    eval_cfg.warmup_steps = 1;
-    let mut env = FarmEnv::developed(&eval_cfg, turb, models, surrogate, true);
+    let mut env = evaluation_env(cfg, turb)?;
     let spin_up_s = env.spin_up_steps() as f64 * e.sim_dt_s;
-    env.reset();
     std::fs::create_dir_all(out).map_err(|x| x.to_string())?;
     let mut ts = std::io::BufWriter::new(
         std::fs::File::create(out.join("timeseries.csv")).map_err(|x| x.to_string())?,
@@ -264,7 +272,7 @@ pub fn evaluate(
         DelEstimator::Surrogate => &sur,
         DelEstimator::Rainflow => &rf,
     };
-    Ok(EvalSummary {
+    let summary = EvalSummary {
         power_gain: if pb > 0.0 { pa / pb - 1.0 } else { 0.0 },
         del_change: used.del_change.clone(),
         delta_pct_mean: used.delta_pct_mean,
@@ -275,7 +283,10 @@ pub fn evaluate(
         spin_up_s,
         analysis_steps: analysis.len(),
         non_ok_steps,
-    })
+    };
+    let toml = toml::to_string(&summary).map_err(|x| x.to_string())?;
+    std::fs::write(out.join("summary.toml"), toml).map_err(|x| x.to_string())?;
+    Ok(summary)
 }
 
 /// Fig. 4a/b of the paper for both estimators: each turbine's DEL relative to the baseline

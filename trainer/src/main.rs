@@ -1,6 +1,6 @@
 //! `trainer`: wakesteer's command line for policies.
 //!
-//! Subcommands: `train`, `eval` (through the runtime), `export` (a trained run or synthetic actors),
+//! Subcommands: `train`, `eval` (through the runtime), `reproduce` (the paper's study), `export` (a trained run or synthetic actors),
 //! `inspect` (validate a blob with the runtime's parser and summarise it), `scada-trace`
 //! (a synthetic SCADA trace with faults, for replaying a policy on the firmware), and
 //! `surrogate fit` (the DEL surrogate, tch).
@@ -61,6 +61,45 @@ enum Command {
         /// Start of the analysis region, s.
         #[arg(long, default_value_t = 1000.0)]
         analysis_from: f64,
+    },
+    /// The paper's study: one run per (Delta_max, seed), each evaluated on the same unseen box,
+    /// the static-yaw reference, and <out>/report.md. Resumable: finished runs are skipped,
+    /// killed ones resume from their checkpoint.
+    Reproduce {
+        /// Base TOML config.
+        #[arg(long, default_value = "configs/paper.toml")]
+        config: PathBuf,
+        /// Delta_max values, pp or "none", comma-separated.
+        #[arg(long, default_value = "10,20,30,none")]
+        delta_max: String,
+        /// Seeds: "1-6", "1,3,5" or "1-3,7".
+        #[arg(long, default_value = "1-3")]
+        seeds: String,
+        /// Study folder.
+        #[arg(long, default_value = "reports/paper")]
+        out: PathBuf,
+        /// Runs at a time (child processes); the threads are divided between them.
+        #[arg(long, default_value_t = 1)]
+        jobs: usize,
+        /// Worker threads in all (per task with --task).
+        #[arg(long, default_value_t = 2)]
+        threads: usize,
+        /// Length scale: total steps, reset interval, learning start and box pool times this
+        /// (0.1: a quick look; the report says which scale it was made at).
+        #[arg(long, default_value_t = 1.0)]
+        scale: f64,
+        /// Only gather the finished runs (here or copied from a cluster) into the report.
+        #[arg(long)]
+        report_only: bool,
+        /// Write a Slurm job-array script for the study to this path, and stop.
+        #[arg(long)]
+        slurm: Option<PathBuf>,
+        /// Run one task of the study in --out (what the child processes and Slurm tasks run).
+        #[arg(long)]
+        task: Option<String>,
+        /// Skip the static-yaw reference search.
+        #[arg(long)]
+        no_static: bool,
     },
     /// Draw a run's training curves (metrics.csv -> training.png).
     Plot {
@@ -157,6 +196,14 @@ enum SurrogateCommand {
         /// Loss weight of the paper-layout rows (1: like every other row).
         #[arg(long, default_value_t = 4.0)]
         paper_weight: f64,
+        /// Also feed the spreads of the left-right and top-bottom sector differences (11
+        /// inputs instead of the paper's 9; docs/loads.md compares both).
+        #[arg(long)]
+        sector_asymmetry: bool,
+        /// Networks in the ensemble (their mean is the estimate; each costs about 0.8 us per
+        /// turbine in the loop).
+        #[arg(long, default_value_t = 1)]
+        ensemble: usize,
         /// Rows recorded by `sim surrogate-check --rows-out`: also report the new network's
         /// Delta agreement where the reward uses it (no simulation).
         #[arg(long)]
@@ -199,6 +246,58 @@ fn run(cli: Cli) -> Result<(), String> {
             );
             Ok(())
         }
+        Command::Reproduce {
+            config,
+            delta_max,
+            seeds,
+            out,
+            jobs,
+            threads,
+            scale,
+            report_only,
+            slurm,
+            task,
+            no_static,
+        } => {
+            use wakesteer_trainer::reproduce;
+            if let Some(name) = task {
+                let o = reproduce::run_task(&out, &name, threads, None)?;
+                println!("{name}: {o:?}");
+                return Ok(());
+            }
+            if !report_only {
+                let mut study = reproduce::Study::new(
+                    &config,
+                    reproduce::parse_delta_max_list(&delta_max)?,
+                    reproduce::parse_seeds(&seeds)?,
+                    scale,
+                )?;
+                if no_static {
+                    study.static_coarse_deg = 0.0;
+                }
+                study.save_or_check(&out)?;
+            }
+            let exe = std::env::current_exe().map_err(|e| e.to_string())?;
+            if let Some(path) = slurm {
+                let text = reproduce::slurm_script(&out, &exe.display().to_string(), jobs.max(1))?;
+                std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
+                println!("wrote {}; submit it with sbatch, then run `trainer reproduce --out {} --report-only`", path.display(), out.display());
+                return Ok(());
+            }
+            if !report_only {
+                let t0 = std::time::Instant::now();
+                let (ran, skipped) = reproduce::run_all(&out, &exe, jobs, threads)?;
+                println!(
+                    "study {}: {ran} run(s) trained and evaluated, {skipped} already finished ({:.1} min)",
+                    out.display(),
+                    t0.elapsed().as_secs_f64() / 60.0
+                );
+            }
+            let pts = reproduce::static_reference(&out, threads, !report_only)?;
+            let report = reproduce::write_report(&out, &pts)?;
+            println!("wrote {}", report.display());
+            Ok(())
+        }
         Command::Plot { run } => {
             let run = resolve_run(run)?;
             train::plot_metrics(&run.join("metrics.csv"), &run.join("training.png"))?;
@@ -214,20 +313,42 @@ fn run(cli: Cli) -> Result<(), String> {
             let (cfg, _) = Config::load(&config)?;
             let full = cfg.train.total_steps;
             let est = cfg.env.del_estimator;
-            let sps = bench::training_steps_per_s(&cfg, steps)?;
+            let (sps, share) = bench::training_steps_per_s(&cfg, steps)?;
             println!(
-                "trainer bench ({}: {} agents x {} envs, batch {}, {} update(s) per vector step, DEL from the {:?}): {sps:.1} environment steps/s with updates",
+                "trainer bench ({}: {} agents x {} envs, batch {}, {} update(s) per vector step, DEL from the {:?}, {} threads): {sps:.1} environment steps/s with updates",
                 config.display(),
                 cfg.env.n_turbines,
                 cfg.env.n_env,
                 cfg.sac.batch_size,
                 cfg.train.updates_per_step,
-                est
+                est,
+                cfg.train.threads
             );
+            let shares = |s: [f64; 3]| {
+                format!(
+                    "acting {:.0} %, stepping {:.0} %, updating {:.0} %",
+                    100.0 * s[0],
+                    100.0 * s[1],
+                    100.0 * s[2]
+                )
+            };
             println!(
-                "  projected wall time of the full run ({full} steps): {:.1} min",
-                full as f64 / sps / 60.0
+                "  projected wall time of the full run ({full} steps): {:.1} min; wall time {}",
+                full as f64 / sps / 60.0,
+                shares(share)
             );
+            if cfg.train.threads > 1 {
+                let mut one = cfg.clone();
+                one.train.threads = 1;
+                let (sps1, share1) = bench::training_steps_per_s(&one, steps)?;
+                println!(
+                    "  single-threaded path (threads = 1), same run: {sps1:.1} environment steps/s ({:.2}x faster with {} threads), full run {:.1} min; wall time {}",
+                    sps / sps1,
+                    cfg.train.threads,
+                    full as f64 / sps1 / 60.0,
+                    shares(share1)
+                );
+            }
             // The DEL estimators, same run: one environment step on one thread, then training.
             let (spin_sur, sur) = bench::env_step_cpu_s(&cfg, DelEstimator::Surrogate, env_steps)?;
             let (spin_rf, rf) = bench::env_step_cpu_s(&cfg, DelEstimator::Rainflow, env_steps)?;
@@ -248,7 +369,7 @@ fn run(cli: Cli) -> Result<(), String> {
             if !no_rainflow_training && est != DelEstimator::Rainflow {
                 let mut c = cfg.clone();
                 c.env.del_estimator = DelEstimator::Rainflow;
-                let sps_rf = bench::training_steps_per_s(&c, steps)?;
+                let (sps_rf, _) = bench::training_steps_per_s(&c, steps)?;
                 println!(
                     "  training with del_estimator = \"rainflow\": {sps_rf:.1} environment steps/s ({:.2}x the surrogate's), full run {:.1} min",
                     sps_rf / sps,
@@ -357,6 +478,8 @@ fn run(cli: Cli) -> Result<(), String> {
                     relative_loss,
                     weight_decay,
                     paper_weight,
+                    sector_asymmetry,
+                    ensemble,
                 },
         } => {
             let cfg = surrogate::FitConfig {
@@ -367,12 +490,16 @@ fn run(cli: Cli) -> Result<(), String> {
                 relative_loss,
                 weight_decay,
                 paper_weight,
+                sector_asymmetry,
+                ensemble,
                 ..Default::default()
             };
             let r = surrogate::fit(&data, &out, holdout_out.as_deref(), &cfg)?;
             println!(
-                "wrote {} (9-{}-{}-1, {} training / {} held-out rows; held-out boxes {:?})",
+                "wrote {} ({} x {}-{}-{}-1, {} training / {} held-out rows; held-out boxes {:?})",
                 out.display(),
+                cfg.ensemble.max(1),
+                cfg.n_inputs(),
                 cfg.hidden,
                 cfg.hidden,
                 r.n_train,

@@ -82,9 +82,15 @@ impl Actor {
 
     /// A sampled action, its log-probability, and the deterministic action tanh(mean).
     pub fn sample(&self, obs: &Tensor) -> (Tensor, Tensor, Tensor) {
+        let eps = standard_normal(obs.size()[0]);
+        self.sample_with(obs, &eps)
+    }
+
+    /// [`Actor::sample`] with the standard normal draw `eps` [B, 1] given.
+    pub fn sample_with(&self, obs: &Tensor, eps: &Tensor) -> (Tensor, Tensor, Tensor) {
         let (mean, log_std) = self.dist(obs);
         let std = log_std.exp();
-        let x = &mean + &std * mean.randn_like();
+        let x = &mean + &std * eps;
         let y = x.tanh();
         let log_prob = -((&x - &mean) / &std).square() * 0.5
             - &log_std
@@ -94,6 +100,22 @@ impl Actor {
         let log_prob = (log_prob - squash).sum_dim_intlist([1i64].as_slice(), true, Kind::Float);
         (y, log_prob, mean.tanh())
     }
+}
+
+/// A [B, 1] standard normal draw from torch's global generator (what `randn_like` of the
+/// [B, 1] mean draws).
+fn standard_normal(batch: i64) -> Tensor {
+    Tensor::randn([batch, 1], (Kind::Float, tch::Device::Cpu))
+}
+
+/// The Gaussian draws of one [`Sac::update`], in the order the update uses them. CleanRL
+/// draws them inside the update; drawing them first, on the calling thread, leaves torch's
+/// global generator untouched while learners update on parallel threads, so the result does
+/// not depend on how many threads there are.
+pub struct UpdateNoise {
+    next_action: Tensor,
+    /// Per policy iteration: the actor-loss draw and, with autotune, the alpha-loss draw.
+    policy: Vec<(Tensor, Option<Tensor>)>,
 }
 
 /// Adam (PyTorch semantics: bias-corrected moments, eps outside the square root) over a
@@ -289,10 +311,35 @@ impl Sac {
 
     /// One gradient step of the critics, and of actor and alpha every `policy_frequency`.
     pub fn update(&mut self, b: &Batch) -> Losses {
+        let noise = self.draw_update_noise(b.obs.size()[0]);
+        self.update_with_noise(b, noise)
+    }
+
+    /// Draw, from torch's global generator, the noise the next update of a `batch`-row
+    /// minibatch uses (see [`UpdateNoise`]).
+    pub fn draw_update_noise(&self, batch: i64) -> UpdateNoise {
+        let next_action = standard_normal(batch);
+        let mut policy = Vec::new();
+        if self.updates % self.cfg.policy_frequency.max(1) == 0 {
+            for _ in 0..self.cfg.policy_frequency.max(1) {
+                let actor = standard_normal(batch);
+                let alpha = self.alpha_opt.as_ref().map(|_| standard_normal(batch));
+                policy.push((actor, alpha));
+            }
+        }
+        UpdateNoise {
+            next_action,
+            policy,
+        }
+    }
+
+    /// [`Sac::update`] with its noise drawn beforehand by [`Sac::draw_update_noise`]; touches
+    /// no global random state, so learners may update on parallel threads.
+    pub fn update_with_noise(&mut self, b: &Batch, noise: UpdateNoise) -> Losses {
         let alpha = self.log_alpha.exp().detach();
         // Critic target: r + gamma (1 - done) (min Q_target(s', a') - alpha log pi(a'|s')).
         let next_q = tch::no_grad(|| {
-            let (next_a, next_logp, _) = self.actor.sample(&b.next_obs);
+            let (next_a, next_logp, _) = self.actor.sample_with(&b.next_obs, &noise.next_action);
             let q1t = Self::q(&self.q1_target, &b.next_obs, &next_a);
             let q2t = Self::q(&self.q2_target, &b.next_obs, &next_a);
             let min_q = q1t.minimum(&q2t) - &alpha * next_logp;
@@ -310,17 +357,17 @@ impl Sac {
         };
 
         // Delayed policy update, `policy_frequency` times to compensate (CleanRL, TD3 style).
-        if self.updates % self.cfg.policy_frequency.max(1) == 0 {
-            for _ in 0..self.cfg.policy_frequency.max(1) {
-                let (pi, logp, _) = self.actor.sample(&b.obs);
+        if !noise.policy.is_empty() {
+            for (actor_eps, alpha_eps) in &noise.policy {
+                let (pi, logp, _) = self.actor.sample_with(&b.obs, actor_eps);
                 let min_q = Self::q(&self.q1, &b.obs, &pi).minimum(&Self::q(&self.q2, &b.obs, &pi));
                 let alpha = self.log_alpha.exp().detach();
                 let actor_loss = (&alpha * &logp - min_q).mean(Kind::Float);
                 self.actor_opt.backward_step(&actor_loss);
                 self.q_opt.zero_grad(); // the actor loss also reached the critics' gradients
                 losses.actor_loss = actor_loss.double_value(&[]);
-                if let Some(opt) = self.alpha_opt.as_mut() {
-                    let logp = tch::no_grad(|| self.actor.sample(&b.obs).1);
+                if let (Some(opt), Some(eps)) = (self.alpha_opt.as_mut(), alpha_eps) {
+                    let logp = tch::no_grad(|| self.actor.sample_with(&b.obs, eps).1);
                     let alpha_loss =
                         (-self.log_alpha.exp() * (logp + self.target_entropy)).mean(Kind::Float);
                     opt.backward_step(&alpha_loss);

@@ -2,14 +2,17 @@
 //! cases of `sim loads-dataset`, exported in the dense-layer blob format so `sim` evaluates it
 //! in pure Rust.
 //!
-//! Inputs (9): 10-minute sector means of wind speed (left, right, top, bottom), sector TIs,
-//! yaw offset. Output: blade-root flapwise DEL, kNm. Inputs and target are standardised for
+//! Inputs (11, `sim::loads::surrogate::FEATURE_NAMES`): 10-minute sector means of wind speed
+//! (left, right, top, bottom), sector TIs, yaw offset (the paper's nine, the default), and
+//! with `sector_asymmetry` the window's spread of the left-right and top-bottom sector
+//! differences. Output: blade-root flapwise DEL, kNm. Inputs and target are standardised for
 //! training; the standardisation is folded into the first and last layer before export, so
 //! the file maps raw inputs to kNm.
 
 use std::path::Path;
 use tch::nn::{self, Module, OptimizerConfig};
 use tch::{Device, Kind, Tensor};
+use wakesteer_sim::loads::surrogate::{FEATURE_NAMES, PAPER_INPUTS, SURROGATE_INPUTS};
 use wakesteer_export::{
     build_blob, paper_header, Activation, ActorSpec, LayerSpec, PolicySpec, Provenance,
 };
@@ -37,6 +40,23 @@ pub struct FitConfig {
     /// Loss weight of rows from the paper's layout (`paper_layout` column), relative to 1
     /// for the other farm rows: the reward is computed there.
     pub paper_weight: f64,
+    /// Also feed the two sector-asymmetry spreads (an 11-input file); the default is the
+    /// paper's nine inputs (`docs/loads.md` compares both).
+    pub sector_asymmetry: bool,
+    /// Networks in the ensemble (same data, initialisation seeds `seed..seed + ensemble`);
+    /// the estimate is their mean, which averages out much of one fit's variance.
+    pub ensemble: usize,
+}
+
+impl FitConfig {
+    /// Inputs the network reads: the first this many features.
+    pub fn n_inputs(&self) -> usize {
+        if self.sector_asymmetry {
+            SURROGATE_INPUTS
+        } else {
+            PAPER_INPUTS
+        }
+    }
 }
 
 impl Default for FitConfig {
@@ -50,6 +70,8 @@ impl Default for FitConfig {
             relative_loss: false,
             weight_decay: 0.0,
             paper_weight: 4.0,
+            sector_asymmetry: false,
+            ensemble: 1,
         }
     }
 }
@@ -76,7 +98,7 @@ pub struct FitReport {
 }
 
 struct Data {
-    x: Vec<[f32; 9]>,
+    x: Vec<[f32; SURROGATE_INPUTS]>,
     y: Vec<f32>,
     /// Group name per row.
     group: Vec<&'static str>,
@@ -89,7 +111,7 @@ struct Data {
 
 const GROUPS: [&str; 4] = ["free", "single-waked", "double-waked", "triple-waked+"];
 
-fn read_csv(path: &Path) -> Result<(String, Data), String> {
+fn read_csv(path: &Path, n_inputs: usize) -> Result<(String, Data), String> {
     let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
     let mut lines = text.lines();
     let header = lines.next().ok_or("empty file")?.to_string();
@@ -99,8 +121,10 @@ fn read_csv(path: &Path) -> Result<(String, Data), String> {
             .position(|c| *c == name)
             .ok_or(format!("{}: no column {name}", path.display()))
     };
-    let feats = wakesteer_sim::loads::surrogate::FEATURE_NAMES;
-    let fi: Vec<usize> = feats.iter().map(|f| idx(f)).collect::<Result<_, _>>()?;
+    let fi: Vec<usize> = FEATURE_NAMES[..n_inputs]
+        .iter()
+        .map(|f| idx(f))
+        .collect::<Result<_, _>>()?;
     let (di, wi, bi) = (idx("del_knm")?, idx("waked")?, idx("box")?);
     let ui = idx("upstream").ok();
     let pi = idx("paper_layout").ok();
@@ -122,7 +146,7 @@ fn read_csv(path: &Path) -> Result<(String, Data), String> {
                 cols[i]
             ))
         };
-        let mut x = [0.0f32; 9];
+        let mut x = [0.0f32; SURROGATE_INPUTS];
         for (k, &i) in fi.iter().enumerate() {
             x[k] = num(i)?;
         }
@@ -181,7 +205,8 @@ pub fn fit(
     holdout_out: Option<&Path>,
     cfg: &FitConfig,
 ) -> Result<FitReport, String> {
-    let (header, d) = read_csv(data)?;
+    let ni = cfg.n_inputs();
+    let (header, d) = read_csv(data, ni)?;
     tch::set_num_threads(1);
     tch::manual_seed(cfg.seed as i64);
     // Deterministic split by turbulence box: a held-out box's rows are all held out.
@@ -210,15 +235,15 @@ pub fn fit(
         .filter(|&i| !holdout_boxes.contains(&d.box_id[i]))
         .collect();
     let (hold, train) = (&hold[..], &train[..]);
-    let mut mean = [0.0f64; 9];
-    let mut std = [0.0f64; 9];
+    let mut mean = [0.0f64; SURROGATE_INPUTS];
+    let mut std = [0.0f64; SURROGATE_INPUTS];
     for &i in train {
-        for k in 0..9 {
+        for k in 0..ni {
             mean[k] += d.x[i][k] as f64 / train.len() as f64;
         }
     }
     for &i in train {
-        for k in 0..9 {
+        for k in 0..ni {
             std[k] += (d.x[i][k] as f64 - mean[k]).powi(2) / train.len() as f64;
         }
     }
@@ -233,13 +258,13 @@ pub fn fit(
         .max(1e-6);
     let xs = &d.x;
     let tensor_x = |idx: &[usize]| {
-        let mut flat = Vec::with_capacity(idx.len() * 9);
+        let mut flat = Vec::with_capacity(idx.len() * ni);
         for &i in idx {
-            for k in 0..9 {
+            for k in 0..ni {
                 flat.push(((xs[i][k] as f64 - mean[k]) / std[k]) as f32);
             }
         }
-        Tensor::from_slice(&flat).view([idx.len() as i64, 9])
+        Tensor::from_slice(&flat).view([idx.len() as i64, ni as i64])
     };
     let xt = tensor_x(train);
     let yt = Tensor::from_slice(
@@ -265,92 +290,128 @@ pub fn fit(
     )
     .view([-1, 1]);
 
-    let vs = nn::VarStore::new(Device::Cpu);
-    let root = vs.root();
-    let l1 = nn::linear(&root / "l1", 9, cfg.hidden, Default::default());
-    let l2 = nn::linear(&root / "l2", cfg.hidden, cfg.hidden, Default::default());
-    let l3 = nn::linear(&root / "l3", cfg.hidden, 1, Default::default());
-    let net = |x: &Tensor| l3.forward(&l2.forward(&l1.forward(x).relu()).relu());
-    let mut opt = nn::Adam {
-        wd: cfg.weight_decay,
-        ..Default::default()
-    }
-    .build(&vs, cfg.lr)
-    .map_err(|e| e.to_string())?;
-    let pb = indicatif::ProgressBar::new(cfg.epochs as u64);
-    for epoch in 0..cfg.epochs {
-        let loss = ((net(&xt) - &yt).square() * &wt).mean(Kind::Float);
-        opt.backward_step(&loss);
-        if epoch % 100 == 0 {
-            pb.set_message(format!("loss {:.4}", loss.double_value(&[])));
+    // Train the members (same data and split, initialisation seeds seed, seed + 1, ...); each
+    // is exported with its standardisation folded in, and the file's estimate is their mean.
+    let n_members = cfg.ensemble.max(1);
+    let mut actors = Vec::with_capacity(n_members);
+    let (mut ph, mut ptr) = (vec![0.0; hold.len()], vec![0.0; train.len()]);
+    let mut group_pred: Vec<(String, Vec<usize>, Vec<f64>)> = GROUPS
+        .iter()
+        .chain(&["waked"])
+        .map(|name| {
+            let sel: Vec<usize> = hold
+                .iter()
+                .copied()
+                .filter(|&i| d.group[i] == *name)
+                .collect();
+            (name.to_string(), sel.clone(), vec![0.0; sel.len()])
+        })
+        .collect();
+    for member in 0..n_members {
+        tch::manual_seed(cfg.seed as i64 + member as i64);
+        let vs = nn::VarStore::new(Device::Cpu);
+        let root = vs.root();
+        let l1 = nn::linear(&root / "l1", ni as i64, cfg.hidden, Default::default());
+        let l2 = nn::linear(&root / "l2", cfg.hidden, cfg.hidden, Default::default());
+        let l3 = nn::linear(&root / "l3", cfg.hidden, 1, Default::default());
+        let net = |x: &Tensor| l3.forward(&l2.forward(&l1.forward(x).relu()).relu());
+        let mut opt = nn::Adam {
+            wd: cfg.weight_decay,
+            ..Default::default()
         }
-        pb.inc(1);
-    }
-    pb.finish_and_clear();
+        .build(&vs, cfg.lr)
+        .map_err(|e| e.to_string())?;
+        let pb = indicatif::ProgressBar::new(cfg.epochs as u64);
+        for epoch in 0..cfg.epochs {
+            let loss = ((net(&xt) - &yt).square() * &wt).mean(Kind::Float);
+            opt.backward_step(&loss);
+            if epoch % 100 == 0 {
+                pb.set_message(format!(
+                    "member {}/{n_members} loss {:.4}",
+                    member + 1,
+                    loss.double_value(&[])
+                ));
+            }
+            pb.inc(1);
+        }
+        pb.finish_and_clear();
 
-    let predict = |idx: &[usize]| -> Vec<f64> {
-        let p = tch::no_grad(|| net(&tensor_x(idx)));
-        to_vec(&p)
-            .iter()
-            .map(|&v| v as f64 * y_std + y_mean)
-            .collect()
-    };
+        let predict = |idx: &[usize]| -> Vec<f64> {
+            let p = tch::no_grad(|| net(&tensor_x(idx)));
+            to_vec(&p)
+                .iter()
+                .map(|&v| v as f64 * y_std + y_mean)
+                .collect()
+        };
+        let k = n_members as f64;
+        for (acc, p) in ph.iter_mut().zip(predict(hold)) {
+            *acc += p / k;
+        }
+        for (acc, p) in ptr.iter_mut().zip(predict(train)) {
+            *acc += p / k;
+        }
+        for (_, sel, acc) in group_pred.iter_mut() {
+            if sel.len() >= 2 {
+                for (a, p) in acc.iter_mut().zip(predict(sel)) {
+                    *a += p / k;
+                }
+            }
+        }
+
+        // Fold the standardisation into the first and last layers.
+        let (w1, b1) = (to_vec(&l1.ws), to_vec(l1.bs.as_ref().ok_or("no bias")?));
+        let h = cfg.hidden as usize;
+        let mut w1f = vec![0.0f32; h * ni];
+        let mut b1f = vec![0.0f32; h];
+        for o in 0..h {
+            let mut b = b1[o] as f64;
+            for k in 0..ni {
+                let w = w1[o * ni + k] as f64 / std[k];
+                w1f[o * ni + k] = w as f32;
+                b -= w * mean[k];
+            }
+            b1f[o] = b as f32;
+        }
+        let (w3, b3) = (to_vec(&l3.ws), to_vec(l3.bs.as_ref().ok_or("no bias")?));
+        let w3f: Vec<f32> = w3.iter().map(|&w| (w as f64 * y_std) as f32).collect();
+        let b3f = vec![(b3[0] as f64 * y_std + y_mean) as f32];
+        actors.push(ActorSpec {
+            turbine: member as u8,
+            layers: vec![
+                LayerSpec {
+                    inputs: ni,
+                    outputs: h,
+                    activation: Activation::Relu,
+                    weights: w1f,
+                    bias: b1f,
+                },
+                LayerSpec {
+                    inputs: h,
+                    outputs: h,
+                    activation: Activation::Relu,
+                    weights: to_vec(&l2.ws),
+                    bias: to_vec(l2.bs.as_ref().ok_or("no bias")?),
+                },
+                LayerSpec {
+                    inputs: h,
+                    outputs: 1,
+                    activation: Activation::Identity,
+                    weights: w3f,
+                    bias: b3f,
+                },
+            ],
+        });
+    }
     let truth = |idx: &[usize]| idx.iter().map(|&i| d.y[i] as f64).collect::<Vec<_>>();
-    let (ph, th) = (predict(hold), truth(hold));
-    let (ptr, ttr) = (predict(train), truth(train));
-    let mut by_group = Vec::new();
-    for name in GROUPS.iter().chain(&["waked"]) {
-        let sel: Vec<usize> = hold
-            .iter()
-            .copied()
-            .filter(|&i| d.group[i] == *name)
-            .collect();
-        if sel.len() >= 2 {
-            let (p, t) = (predict(&sel), truth(&sel));
-            by_group.push((name.to_string(), sel.len(), r2(&p, &t), mare(&p, &t)));
-        }
-    }
-
-    // Fold the standardisation into the first and last layers.
-    let (w1, b1) = (to_vec(&l1.ws), to_vec(l1.bs.as_ref().ok_or("no bias")?));
-    let h = cfg.hidden as usize;
-    let mut w1f = vec![0.0f32; h * 9];
-    let mut b1f = vec![0.0f32; h];
-    for o in 0..h {
-        let mut b = b1[o] as f64;
-        for k in 0..9 {
-            let w = w1[o * 9 + k] as f64 / std[k];
-            w1f[o * 9 + k] = w as f32;
-            b -= w * mean[k];
-        }
-        b1f[o] = b as f32;
-    }
-    let (w3, b3) = (to_vec(&l3.ws), to_vec(l3.bs.as_ref().ok_or("no bias")?));
-    let w3f: Vec<f32> = w3.iter().map(|&w| (w as f64 * y_std) as f32).collect();
-    let b3f = vec![(b3[0] as f64 * y_std + y_mean) as f32];
-    let layers = vec![
-        LayerSpec {
-            inputs: 9,
-            outputs: h,
-            activation: Activation::Relu,
-            weights: w1f,
-            bias: b1f,
-        },
-        LayerSpec {
-            inputs: h,
-            outputs: h,
-            activation: Activation::Relu,
-            weights: to_vec(&l2.ws),
-            bias: to_vec(l2.bs.as_ref().ok_or("no bias")?),
-        },
-        LayerSpec {
-            inputs: h,
-            outputs: 1,
-            activation: Activation::Identity,
-            weights: w3f,
-            bias: b3f,
-        },
-    ];
+    let (th, ttr) = (truth(hold), truth(train));
+    let by_group = group_pred
+        .iter()
+        .filter(|(_, sel, _)| sel.len() >= 2)
+        .map(|(name, sel, p)| {
+            let t = truth(sel);
+            (name.clone(), sel.len(), r2(p, &t), mare(p, &t))
+        })
+        .collect();
     let provenance = Provenance {
         source: 2,
         config_hash: wakesteer_export::fnv1a64(format!("{cfg:?}").as_bytes()),
@@ -358,11 +419,11 @@ pub fn fit(
         train_steps: cfg.epochs as u64,
         delta_max_pct: None,
     };
-    let mut header_blob = paper_header(1, 1, provenance);
-    header_blob.input_dim = 9;
+    let mut header_blob = paper_header(n_members as u8, 1, provenance);
+    header_blob.input_dim = ni as u8;
     let spec = PolicySpec {
         header: header_blob,
-        actors: vec![ActorSpec { turbine: 0, layers }],
+        actors,
     };
     let blob = build_blob(&spec).map_err(|e| e.to_string())?;
     std::fs::write(out, &blob).map_err(|e| format!("{}: {e}", out.display()))?;

@@ -8,7 +8,7 @@
 
 use crate::config::{Config, DelEstimator};
 use crate::env::{farm_config, header_for, FarmEnv};
-use crate::sac::{Losses, ReplayBuffer, Sac};
+use crate::sac::{Batch, Losses, ReplayBuffer, Sac, UpdateNoise};
 use indicatif::{ProgressBar, ProgressStyle};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -86,16 +86,24 @@ pub fn pool_box(cfg: &Config, seed: u64) -> Result<Arc<TurbulenceBox>, String> {
     Ok(b.shared())
 }
 
+/// The blob's provenance hash of a config: FNV-1a of its TOML with the worker-thread count
+/// left out (a speed setting that does not change the result), so a run's blob does not
+/// depend on how many threads trained it.
+pub fn config_hash(cfg: &Config) -> u64 {
+    let mut c = cfg.clone();
+    c.train.threads = 0;
+    wakesteer_export::fnv1a64(toml::to_string(&c).unwrap_or_default().as_bytes())
+}
+
 fn write_policy(
     cfg: &Config,
-    config_text: &str,
     learners: &[Sac],
     steps: usize,
     path: &Path,
 ) -> Result<(), String> {
     let provenance = Provenance {
         source: 1,
-        config_hash: wakesteer_export::fnv1a64(config_text.as_bytes()),
+        config_hash: config_hash(cfg),
         seed: cfg.train.seed,
         train_steps: steps as u64,
         delta_max_pct: cfg.env.delta_max.pct().map(|d| d as f32),
@@ -116,6 +124,47 @@ fn write_policy(
     std::fs::write(path, blob).map_err(|e| format!("{}: {e}", path.display()))
 }
 
+/// One update of every learner with its own minibatch and noise, `threads` learners at a
+/// time on scoped threads (libtorch ops on disjoint tensors; the global generator is not
+/// touched, so any thread count gives the same bits).
+fn update_learners(
+    learners: &mut [Sac],
+    work: Vec<(Batch, UpdateNoise)>,
+    losses: &mut [Losses],
+    threads: usize,
+) {
+    if threads <= 1 {
+        for ((l, (b, noise)), out) in learners.iter_mut().zip(work).zip(losses.iter_mut()) {
+            *out = l.update_with_noise(&b, noise);
+        }
+        return;
+    }
+    let per = learners.len().div_ceil(threads);
+    let mut work = work;
+    std::thread::scope(|s| {
+        let mut rest = &mut learners[..];
+        let mut outs = &mut losses[..];
+        let mut handles = Vec::new();
+        while !rest.is_empty() {
+            let k = per.min(rest.len());
+            let (mine, tail) = rest.split_at_mut(k);
+            let (my_out, out_tail) = outs.split_at_mut(k);
+            let my_work: Vec<(Batch, UpdateNoise)> = work.drain(..k).collect();
+            rest = tail;
+            outs = out_tail;
+            handles.push(s.spawn(move || {
+                for ((l, (b, noise)), out) in mine.iter_mut().zip(my_work).zip(my_out.iter_mut())
+                {
+                    *out = l.update_with_noise(&b, noise);
+                }
+            }));
+        }
+        for h in handles {
+            h.join().expect("update thread");
+        }
+    });
+}
+
 /// Train; writes `metrics.csv`, `config.toml`, `checkpoint/` and `policy.bin` into `out`.
 /// With `resume`, continues from `out/checkpoint` (the state at the last reset boundary).
 pub fn train(cfg: &Config, config_text: &str, out: &Path, resume: bool) -> Result<PathBuf, String> {
@@ -133,6 +182,9 @@ pub struct TrainOutcome {
     pub learning_steps: usize,
     /// The environment step a resumed run continued from.
     pub resumed_from: Option<usize>,
+    /// Wall time after learning started, by phase, s: (acting, stepping the environments,
+    /// updating the learners).
+    pub phase_secs: (f64, f64, f64),
 }
 
 /// The seed of libtorch's generator for one vector step: a function of the run seed and the
@@ -347,10 +399,13 @@ pub fn train_steps(
         .unwrap(),
     );
     let start = std::time::Instant::now();
-    let threads = 2usize.min(e.n_env).max(1);
+    let threads = cfg.train.threads.clamp(1, e.n_env.max(1));
+    let update_threads = cfg.train.threads.clamp(1, n_agents.max(1));
     let mut losses = vec![Losses::default(); n_agents];
     pb.set_position(vector_step as u64);
+    let mut phase_secs = (0.0f64, 0.0f64, 0.0f64);
     while vector_step < vector_steps {
+        let t_acting = std::time::Instant::now();
         tch::manual_seed(torch_seed(cfg.train.seed, vector_step));
         // Actions per environment and agent.
         let mut actions = vec![vec![0f32; n_agents]; e.n_env];
@@ -367,6 +422,8 @@ pub fn train_steps(
                 }
             }
         }
+        let acting_secs = t_acting.elapsed().as_secs_f64();
+        let t_stepping = std::time::Instant::now();
         // Step the environments on worker threads.
         let chunk = e.n_env.div_ceil(threads);
         let results: Vec<crate::env::StepResult> = std::thread::scope(|s| {
@@ -391,6 +448,7 @@ pub fn train_steps(
         .into_iter()
         .flatten()
         .collect();
+        let stepping_secs = t_stepping.elapsed().as_secs_f64();
         // Store transitions (a truncation bootstraps: done = 0).
         for (k, r) in results.iter().enumerate() {
             for i in 0..n_agents {
@@ -409,13 +467,26 @@ pub fn train_steps(
         if global_step >= cfg.sac.learning_starts && learning_clock.is_none() {
             learning_clock = Some((std::time::Instant::now(), global_step));
         }
+        let t_update = std::time::Instant::now();
         if global_step >= cfg.sac.learning_starts && buffers[0].len() >= cfg.sac.batch_size {
             for _ in 0..cfg.train.updates_per_step {
-                for (i, l) in learners.iter_mut().enumerate() {
-                    let b = buffers[i].sample(cfg.sac.batch_size, &mut rng);
-                    losses[i] = l.update(&b);
-                }
+                // Minibatches and noise drawn here in agent order, updates on threads.
+                let work: Vec<(Batch, UpdateNoise)> = learners
+                    .iter()
+                    .zip(&buffers)
+                    .map(|(l, buf)| {
+                        let b = buf.sample(cfg.sac.batch_size, &mut rng);
+                        let noise = l.draw_update_noise(cfg.sac.batch_size as i64);
+                        (b, noise)
+                    })
+                    .collect();
+                update_learners(&mut learners, work, &mut losses, update_threads);
             }
+        }
+        if learning_clock.is_some() {
+            phase_secs.0 += acting_secs;
+            phase_secs.1 += stepping_secs;
+            phase_secs.2 += t_update.elapsed().as_secs_f64();
         }
         let n = results.len() as f64;
         let mean =
@@ -457,7 +528,7 @@ pub fn train_steps(
     pb.finish_and_clear();
     metrics.flush().map_err(|e| e.to_string())?;
     let policy = out.join("policy.bin");
-    write_policy(cfg, config_text, &learners, global_step, &policy)?;
+    write_policy(cfg, &learners, global_step, &policy)?;
     // Training curves; a missing font only costs the picture, never the run.
     if let Err(e) = plot_metrics(&metrics_path, &out.join("training.png")) {
         eprintln!("warning: no training.png: {e}");
@@ -470,5 +541,6 @@ pub fn train_steps(
         learning_secs,
         learning_steps,
         resumed_from,
+        phase_secs,
     })
 }

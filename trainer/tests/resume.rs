@@ -1,37 +1,11 @@
 //! A run killed after a checkpoint and resumed with `--resume` ends with the same policy bits
 //! and the same metrics (but wall-clock throughput) as an uninterrupted run.
 
-use std::path::{Path, PathBuf};
-use wakesteer_trainer::config::{Config, DeltaMax};
+mod common;
+
+use common::{metrics_without_throughput, tiny};
+use std::path::PathBuf;
 use wakesteer_trainer::train::train_steps;
-
-fn tiny(cache: &Path) -> Config {
-    let mut c = Config::default();
-    c.env.n_env = 2;
-    c.env.box_pool = 2;
-    c.env.box_grid = [256, 32, 32];
-    c.env.box_spacing_m = [8.0, 8.0, 8.0];
-    c.env.box_cache = cache.display().to_string();
-    c.env.reset_interval = 3;
-    c.env.warmup_steps = 2;
-    c.env.window_len = 3;
-    c.env.delta_max = DeltaMax::Pct(10.0);
-    c.env.surrogate = concat!(env!("CARGO_MANIFEST_DIR"), "/../sim/data/del_surrogate.bin").into();
-    c.sac.hidden = 16;
-    c.sac.batch_size = 8;
-    c.sac.buffer_size = 500;
-    c.sac.learning_starts = 8;
-    c.train.updates_per_step = 2;
-    c
-}
-
-fn metrics_without_throughput(dir: &Path) -> Vec<String> {
-    std::fs::read_to_string(dir.join("metrics.csv"))
-        .unwrap()
-        .lines()
-        .map(|l| l.rsplit_once(',').map_or(l, |(a, _)| a).to_string())
-        .collect()
-}
 
 #[test]
 fn resume_after_a_kill_continues_the_same_run() {

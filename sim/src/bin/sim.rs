@@ -711,6 +711,8 @@ fn run(cli: Cli) -> Result<(), String> {
                             series: deltas,
                             band: 4.0,
                             relative_band: false,
+                            identity: true,
+                            vlines: vec![],
                         },
                         ScatterPanel {
                             title: "per-turbine mean DEL (band: +-10 %)",
@@ -719,6 +721,8 @@ fn run(cli: Cli) -> Result<(), String> {
                             series: dels,
                             band: 0.10,
                             relative_band: true,
+                            identity: true,
+                            vlines: vec![],
                         },
                     ],
                 )?;

@@ -160,7 +160,7 @@ pub fn simulate(case: &LoadCase, boxes: &BaseBoxes) -> LoadSample {
 }
 
 /// CSV header of [`LoadSample`] rows.
-pub const CSV_HEADER: &str = "ws_ms,ti,yaw_deg,waked,up_dx_d,up_dy_d,up_yaw_deg,box,ws_left,ws_right,ws_top,ws_bottom,ti_left,ti_right,ti_top,ti_bottom,del_knm";
+pub const CSV_HEADER: &str = "ws_ms,ti,yaw_deg,waked,up_dx_d,up_dy_d,up_yaw_deg,box,ws_left,ws_right,ws_top,ws_bottom,ti_left,ti_right,ti_top,ti_bottom,asym_lr_std,asym_tb_std,del_knm";
 
 impl LoadSample {
     /// One CSV row.
@@ -171,8 +171,8 @@ impl LoadSample {
             .map_or((0, 0.0, 0.0, 0.0), |(a, b, y)| (1, a, b, y));
         let s = &self.sectors;
         format!(
-            "{:.4},{:.5},{:.3},{w},{dx:.3},{dy:.3},{uy:.3},{},{:.4},{:.4},{:.4},{:.4},{:.5},{:.5},{:.5},{:.5},{:.3}",
-            c.ws_ms, c.ti, c.yaw_deg, c.box_seed, s.ws_ms[0], s.ws_ms[1], s.ws_ms[2], s.ws_ms[3], s.ti[0], s.ti[1], s.ti[2], s.ti[3], self.del_knm
+            "{:.4},{:.5},{:.3},{w},{dx:.3},{dy:.3},{uy:.3},{},{:.4},{:.4},{:.4},{:.4},{:.5},{:.5},{:.5},{:.5},{:.4},{:.4},{:.3}",
+            c.ws_ms, c.ti, c.yaw_deg, c.box_seed, s.ws_ms[0], s.ws_ms[1], s.ws_ms[2], s.ws_ms[3], s.ti[0], s.ti[1], s.ti[2], s.ti[3], s.asym_std_ms[0], s.asym_std_ms[1], self.del_knm
         )
     }
 }

@@ -423,10 +423,13 @@ impl CheckReport {
 
     /// Recorded rows for the regression test: every `every`-th analysis step of the first
     /// `boxes` boxes, baseline and settings, the surrogate's inputs, its estimate and the
-    /// rainflow DEL. Columns: ws_ms, ti, box, setting (-1 = baseline), t_s, turbine, the nine
-    /// inputs, del_surrogate, del_rainflow.
+    /// rainflow DEL. Columns: ws_ms, ti, box, setting (-1 = baseline), t_s, turbine, the
+    /// surrogate's inputs (`FEATURE_NAMES`, in order), del_surrogate, del_rainflow.
     pub fn recorded_rows(&self, boxes: usize, every: usize) -> String {
-        let mut s = String::from("ws_ms,ti,box,setting,t_s,turbine,ws_left,ws_right,ws_top,ws_bottom,ti_left,ti_right,ti_top,ti_bottom,yaw_deg,del_surrogate,del_rainflow\n");
+        let mut s = format!(
+            "ws_ms,ti,box,setting,t_s,turbine,{},del_surrogate,del_rainflow\n",
+            super::surrogate::FEATURE_NAMES.join(",")
+        );
         for (c, _, _, runs) in &self.conditions {
             for (b, run) in runs.iter().enumerate().take(boxes) {
                 let traces = std::iter::once((-1i64, &run.baseline))
@@ -509,7 +512,7 @@ pub fn agreement_detail_from_rows(
         col("t_s")?,
         col("turbine")?,
     );
-    let fcols: Vec<usize> = super::surrogate::FEATURE_NAMES
+    let fcols: Vec<usize> = super::surrogate::FEATURE_NAMES[..surrogate.input_dim()]
         .iter()
         .map(|f| col(f))
         .collect::<Result<_, _>>()?;

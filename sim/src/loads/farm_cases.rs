@@ -219,7 +219,7 @@ pub fn simulate_farm_case(case: &FarmCase, boxes: &BaseBoxes) -> Vec<FarmLoadRow
 
 /// CSV header of farm load rows. `yaw_deg` is the window-mean yaw (the surrogate's input);
 /// `waked` is 1 when at least one upstream rotor is within reach.
-pub const FARM_CSV_HEADER: &str = "case,window,turbine,n_turbines,paper_layout,ws_ms,ti,x_d,y_d,upstream,waked,box,yaw_deg,ws_left,ws_right,ws_top,ws_bottom,ti_left,ti_right,ti_top,ti_bottom,del_knm";
+pub const FARM_CSV_HEADER: &str = "case,window,turbine,n_turbines,paper_layout,ws_ms,ti,x_d,y_d,upstream,waked,box,yaw_deg,ws_left,ws_right,ws_top,ws_bottom,ti_left,ti_right,ti_top,ti_bottom,asym_lr_std,asym_tb_std,del_knm";
 
 impl FarmLoadRow {
     /// One CSV row (the case gives the context columns).
@@ -227,7 +227,7 @@ impl FarmLoadRow {
         let s = &self.sectors;
         let (x, y) = case.layout_d[self.turbine];
         format!(
-            "{},{},{},{},{},{:.4},{:.5},{x:.3},{y:.3},{},{},{},{:.3},{:.4},{:.4},{:.4},{:.4},{:.5},{:.5},{:.5},{:.5},{:.3}",
+            "{},{},{},{},{},{:.4},{:.5},{x:.3},{y:.3},{},{},{},{:.3},{:.4},{:.4},{:.4},{:.4},{:.5},{:.5},{:.5},{:.5},{:.4},{:.4},{:.3}",
             self.case,
             self.window,
             self.turbine,
@@ -247,6 +247,8 @@ impl FarmLoadRow {
             s.ti[1],
             s.ti[2],
             s.ti[3],
+            s.asym_std_ms[0],
+            s.asym_std_ms[1],
             self.del_knm
         )
     }

@@ -1,9 +1,12 @@
 //! The sector-averaged DEL surrogate, evaluated in pure Rust through the runtime's dense-layer
 //! evaluator (no tch): inputs are the 10-minute means of the four rotor sectors' wind speed
-//! and TI plus the yaw offset; output the 10-minute blade-root flapwise DEL (kNm).
+//! and TI plus the yaw offset (the paper's nine), and the window's spread of the left-right
+//! and top-bottom sector differences (two more, `docs/loads.md` says why); output the
+//! 10-minute blade-root flapwise DEL (kNm).
 //!
-//! The file is a policy-format blob (`docs/blob-format.md`) with `input_dim` 9, one network,
-//! provenance source 2. Input standardisation and output scaling are folded into the first
+//! The file is a policy-format blob (`docs/blob-format.md`) with `input_dim` 11 (or 9: a
+//! surrogate on the paper's inputs only, which reads the first nine features), one network
+//! or an ensemble of several whose estimates are averaged, provenance source 2. Input standardisation and output scaling are folded into the first
 //! and last layers by `trainer surrogate fit`, so evaluation is just the network.
 
 use crate::sensors::SectorInputs;
@@ -11,8 +14,12 @@ use std::path::Path;
 use wakesteer_export::AlignedBytes;
 use wakesteer_runtime::{Activation, ActorView, LayerView, Policy};
 
-/// Inputs: ws left, right, top, bottom (m/s), TI left, right, top, bottom, yaw (deg).
-pub const SURROGATE_INPUTS: usize = 9;
+/// Inputs: ws left, right, top, bottom (m/s), TI left, right, top, bottom, yaw (deg),
+/// std of (left - right) and of (top - bottom) sector-mean wind speed (m/s).
+pub const SURROGATE_INPUTS: usize = 11;
+
+/// The paper's inputs: the first nine features. A 9-input surrogate file is still accepted.
+pub const PAPER_INPUTS: usize = 9;
 
 /// The inputs' column names in load-case CSV files (`cases::CSV_HEADER`), in input order.
 pub const FEATURE_NAMES: [&str; SURROGATE_INPUTS] = [
@@ -25,13 +32,20 @@ pub const FEATURE_NAMES: [&str; SURROGATE_INPUTS] = [
     "ti_top",
     "ti_bottom",
     "yaw_deg",
+    "asym_lr_std",
+    "asym_tb_std",
 ];
 
-/// A loaded surrogate: the validated layers, copied out of the blob once, evaluated with the
-/// runtime's `LayerView::forward` (the same arithmetic as on the turbine).
+/// One network's layers: (inputs, outputs, activation, weights, bias).
+type Layers = Vec<(usize, usize, Activation, Vec<f32>, Vec<f32>)>;
+
+/// A loaded surrogate: the validated layers of each ensemble member, copied out of the blob
+/// once, evaluated with the runtime's `LayerView::forward` (the same arithmetic as on the
+/// turbine); the estimate is the members' mean.
 #[derive(Debug)]
 pub struct DelSurrogate {
-    layers: Vec<(usize, usize, Activation, Vec<f32>, Vec<f32>)>,
+    input_dim: usize,
+    members: Vec<Layers>,
 }
 
 /// The feature vector in the surrogate's input order.
@@ -46,6 +60,8 @@ pub fn features(s: &SectorInputs, yaw_deg: f64) -> [f32; SURROGATE_INPUTS] {
         s.ti[2] as f32,
         s.ti[3] as f32,
         yaw_deg as f32,
+        s.asym_std_ms[0] as f32,
+        s.asym_std_ms[1] as f32,
     ]
 }
 
@@ -59,42 +75,69 @@ impl DelSurrogate {
     /// From blob bytes.
     pub fn from_aligned(bytes: AlignedBytes) -> Result<Self, String> {
         let p = Policy::from_bytes(bytes.as_bytes()).map_err(|e| e.to_string())?;
-        if p.header().input_dim as usize != SURROGATE_INPUTS || p.actors().len() != 1 {
+        let input_dim = p.header().input_dim as usize;
+        let outputs_one = p
+            .actors()
+            .iter()
+            .all(|a| a.layers.last().is_some_and(|l| l.outputs == 1));
+        if !(input_dim == SURROGATE_INPUTS || input_dim == PAPER_INPUTS)
+            || p.actors().is_empty()
+            || !outputs_one
+        {
             return Err(format!(
-                "not a DEL surrogate: input_dim {}, {} networks",
+                "not a DEL surrogate: input_dim {} (want {SURROGATE_INPUTS} or {PAPER_INPUTS}), {} networks (want at least one, each with one output)",
                 p.header().input_dim,
                 p.actors().len()
             ));
         }
-        let layers = p.actors()[0]
-            .layers
+        let members = p
+            .actors()
             .iter()
-            .map(|l| {
-                (
-                    l.inputs,
-                    l.outputs,
-                    l.activation,
-                    l.weights.to_vec(),
-                    l.bias.to_vec(),
-                )
+            .map(|a| {
+                a.layers
+                    .iter()
+                    .map(|l| {
+                        (
+                            l.inputs,
+                            l.outputs,
+                            l.activation,
+                            l.weights.to_vec(),
+                            l.bias.to_vec(),
+                        )
+                    })
+                    .collect()
             })
             .collect();
-        Ok(DelSurrogate { layers })
+        Ok(DelSurrogate { input_dim, members })
     }
 
-    /// DEL estimate, kNm.
+    /// Inputs the file's network reads: the first `input_dim()` features.
+    pub fn input_dim(&self) -> usize {
+        self.input_dim
+    }
+
+    /// Networks in the ensemble.
+    pub fn members(&self) -> usize {
+        self.members.len()
+    }
+
+    /// DEL estimate, kNm: the mean of the members' estimates.
     pub fn predict(&self, x: &[f32; SURROGATE_INPUTS]) -> f64 {
-        let mut layers: heapless::Vec<LayerView<'_>, { wakesteer_runtime::MAX_LAYERS }> =
-            heapless::Vec::new();
-        for (inputs, outputs, activation, w, b) in &self.layers {
-            let _ = layers.push(LayerView {
-                inputs: *inputs,
-                outputs: *outputs,
-                activation: *activation,
-                weights: w,
-                bias: b,
-            });
+        let mut sum = 0.0;
+        for net in &self.members {
+            let mut layers: heapless::Vec<LayerView<'_>, { wakesteer_runtime::MAX_LAYERS }> =
+                heapless::Vec::new();
+            for (inputs, outputs, activation, w, b) in net {
+                let _ = layers.push(LayerView {
+                    inputs: *inputs,
+                    outputs: *outputs,
+                    activation: *activation,
+                    weights: w,
+                    bias: b,
+                });
+            }
+            sum += ActorView { turbine: 0, layers }.forward(&x[..self.input_dim]) as f64;
         }
-        ActorView { turbine: 0, layers }.forward(x) as f64
+        sum / self.members.len() as f64
     }
 }

@@ -1,0 +1,141 @@
+//! The static-yaw upper reference of `trainer reproduce`: the best fixed yaw offsets of the
+//! first two turbines on the evaluation box, found on the same simulator and protocol as the
+//! evaluation (developed flow at zero yaw, setpoints reached at the rate limit, analysis
+//! region from `analysis_from_s`), with and without a limit on the rainflow Delta.
+//!
+//! The search: a grid over [-yaw_limit, yaw_limit] for both turbines at `coarse_deg`, then a
+//! `fine_deg` grid of +-`coarse_deg` around the best point of each objective (unconstrained,
+//! and each Delta_max). Points are independent, so they run on worker threads.
+
+use crate::env::FarmEnv;
+use wakesteer_sim::parallel::map_in_order;
+
+/// One static setting's evaluation.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct StaticPoint {
+    /// Yaw offset of turbine 0, deg.
+    pub yaw0_deg: f64,
+    /// Yaw offset of turbine 1, deg.
+    pub yaw1_deg: f64,
+    /// Mean farm power gain over the greedy baseline in the analysis region, fraction.
+    pub power_gain: f64,
+    /// Mean max-to-max Delta from 10-minute sliding-window rainflow DEL, pp.
+    pub delta_rainflow_pct: f64,
+}
+
+/// Search settings.
+#[derive(Clone, Copy, Debug)]
+pub struct StaticSearch {
+    /// Coarse grid step, deg.
+    pub coarse_deg: f64,
+    /// Refinement step, deg.
+    pub fine_deg: f64,
+    /// Simulated time after the spin-up, s.
+    pub duration_s: f64,
+    /// Start of the analysis region, s.
+    pub analysis_from_s: f64,
+    /// Worker threads.
+    pub threads: usize,
+}
+
+/// Run one static setting from (a copy of) the developed environment.
+pub fn evaluate_point(
+    env: &FarmEnv,
+    yaw: [f64; 2],
+    control_interval_s: f64,
+    s: &StaticSearch,
+) -> Result<StaticPoint, String> {
+    let mut env = env.clone();
+    let n = env.agents_farm().turbines().len();
+    let mut setpoints = vec![0.0; n];
+    setpoints[0] = yaw[0];
+    if n > 1 {
+        setpoints[1] = yaw[1];
+    }
+    let steps = (s.duration_s / control_interval_s).round() as usize;
+    let (mut pa, mut pb, mut delta, mut k_an) = (0.0, 0.0, 0.0, 0usize);
+    for k in 0..steps {
+        let r = env
+            .step_setpoints(&setpoints)
+            .map_err(|e| format!("static yaw {yaw:?}, step {k}: {e}"))?;
+        let t = (k + 1) as f64 * control_interval_s;
+        if t >= s.analysis_from_s {
+            pa += r.power_agent_kw;
+            pb += r.power_baseline_kw;
+            delta += r
+                .rainflow
+                .as_ref()
+                .ok_or("the static-yaw search needs the load model")?
+                .delta_pct;
+            k_an += 1;
+        }
+    }
+    Ok(StaticPoint {
+        yaw0_deg: yaw[0],
+        yaw1_deg: yaw[1],
+        power_gain: if pb > 0.0 { pa / pb - 1.0 } else { 0.0 },
+        delta_rainflow_pct: delta / k_an.max(1) as f64,
+    })
+}
+
+fn grid(lo: f64, hi: f64, step: f64) -> Vec<f64> {
+    let n = ((hi - lo) / step).round() as i64;
+    (0..=n).map(|k| lo + k as f64 * step).collect()
+}
+
+/// The best point under `limit` (mean rainflow Delta <= limit pp; `None`: unconstrained).
+pub fn best_under(points: &[StaticPoint], limit: Option<f64>) -> Option<StaticPoint> {
+    points
+        .iter()
+        .filter(|p| limit.is_none_or(|l| p.delta_rainflow_pct <= l))
+        .max_by(|a, b| a.power_gain.total_cmp(&b.power_gain))
+        .copied()
+}
+
+/// Every point evaluated (coarse grid, then the refinements), in evaluation order.
+pub fn search(
+    env: &FarmEnv,
+    yaw_limit_deg: f64,
+    control_interval_s: f64,
+    limits: &[Option<f64>],
+    s: &StaticSearch,
+) -> Result<Vec<StaticPoint>, String> {
+    let axis = grid(-yaw_limit_deg, yaw_limit_deg, s.coarse_deg);
+    let coarse: Vec<[f64; 2]> = axis
+        .iter()
+        .flat_map(|&a| axis.iter().map(move |&b| [a, b]))
+        .collect();
+    let run = |pts: Vec<[f64; 2]>| -> Result<Vec<StaticPoint>, String> {
+        map_in_order(&pts, s.threads, |y| {
+            evaluate_point(env, *y, control_interval_s, s)
+        })
+        .into_iter()
+        .collect()
+    };
+    let mut points = run(coarse)?;
+    let mut centres: Vec<[f64; 2]> = limits
+        .iter()
+        .filter_map(|l| best_under(&points, *l))
+        .map(|p| [p.yaw0_deg, p.yaw1_deg])
+        .collect();
+    centres.dedup();
+    let mut fine: Vec<[f64; 2]> = Vec::new();
+    for c in centres {
+        for a in grid(c[0] - s.coarse_deg, c[0] + s.coarse_deg, s.fine_deg) {
+            for b in grid(c[1] - s.coarse_deg, c[1] + s.coarse_deg, s.fine_deg) {
+                let y = [a, b];
+                let inside = a.abs() <= yaw_limit_deg + 1e-9 && b.abs() <= yaw_limit_deg + 1e-9;
+                let seen = points
+                    .iter()
+                    .map(|p| [p.yaw0_deg, p.yaw1_deg])
+                    .chain(fine.iter().copied())
+                    .any(|q| (q[0] - a).abs() < 1e-9 && (q[1] - b).abs() < 1e-9);
+                if inside && !seen {
+                    fine.push(y);
+                }
+            }
+        }
+    }
+    points.extend(run(fine)?);
+    Ok(points)
+}

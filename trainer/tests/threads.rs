@@ -1,0 +1,34 @@
+//! The thread count is a speed setting only: one, two or three worker threads (environments
+//! stepped and learners updated in parallel) give the same policy bits and the same metrics.
+
+mod common;
+
+use common::{metrics_without_throughput, tiny};
+use std::path::PathBuf;
+use wakesteer_trainer::train::train_steps;
+
+#[test]
+fn thread_count_does_not_change_the_result() {
+    let root: PathBuf =
+        std::env::temp_dir().join(format!("wakesteer-threads-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&root);
+    let mut cfg = tiny(&root.join("boxes"));
+    let mut runs = Vec::new();
+    for threads in [1usize, 2, 3] {
+        cfg.train.threads = threads;
+        let dir = root.join(format!("t{threads}"));
+        train_steps(&cfg, "tiny", &dir, 30, false).unwrap();
+        runs.push((
+            threads,
+            std::fs::read(dir.join("policy.bin")).unwrap(),
+            metrics_without_throughput(&dir),
+        ));
+    }
+    let (_, p1, m1) = &runs[0];
+    assert!(m1.len() > 10, "the run must have logged its steps");
+    for (threads, p, m) in &runs[1..] {
+        assert_eq!(p, p1, "policy with {threads} threads differs from 1 thread");
+        assert_eq!(m, m1, "metrics with {threads} threads differ from 1 thread");
+    }
+    let _ = std::fs::remove_dir_all(&root);
+}

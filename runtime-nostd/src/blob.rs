@@ -31,8 +31,11 @@ pub const TRAILER_LEN: usize = 4;
 /// The CRC used for the trailer (CRC-32/ISO-HDLC, as zlib and PNG use).
 pub const CRC32: crc::Crc<u32> = crc::Crc::<u32>::new(&crc::CRC_32_ISO_HDLC);
 
-/// How the actor's output in [-1, 1] becomes a yaw-offset target.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// How the actor's output in [-1, 1] becomes a yaw-offset target (see
+/// [`BlobHeader::yaw_target_deg`]). Serde names (`"setpoint"`, `"yaw_change"`) are what the
+/// trainer's config uses; the blob stores the wire code.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
 #[repr(u8)]
 pub enum ActionMode {
     /// Target = action mapped linearly onto [yaw_min, yaw_max] (the paper's default).
@@ -104,6 +107,23 @@ impl BlobHeader {
     /// Decoded action mode (validated by the parser).
     pub fn mode(&self) -> ActionMode {
         ActionMode::from_code(self.action_mode).unwrap_or(ActionMode::Setpoint)
+    }
+
+    /// The yaw-offset target, deg, of an action `a` in [-1, 1] with the current command
+    /// `command_deg`: the one mapping the controller and the training environment share.
+    /// Setpoint: `a` mapped linearly onto [yaw_min, yaw_max]; yaw change: the command plus
+    /// `a` times the largest step of one control interval. Rate and range limits come after.
+    pub fn yaw_target_deg(&self, a: f32, command_deg: f32) -> f32 {
+        match self.mode() {
+            ActionMode::Setpoint => {
+                let half = 0.5 * (self.yaw_max_deg - self.yaw_min_deg);
+                let mid = 0.5 * (self.yaw_max_deg + self.yaw_min_deg);
+                a * half + mid
+            }
+            ActionMode::YawChange => {
+                command_deg + a * (self.yaw_rate_deg_s * self.control_interval_s)
+            }
+        }
     }
 }
 

@@ -7,7 +7,7 @@
 //! [`Status::SensorFault`], and normal control resumes with the next valid sample.
 
 use crate::actor::ActorView;
-use crate::blob::{ActionMode, BlobHeader, Policy};
+use crate::blob::{BlobHeader, Policy};
 use crate::observation::ObservationWindows;
 
 /// One SCADA sample per control interval.
@@ -138,14 +138,7 @@ impl<'a> Controller<'a> {
                 (0.0, Status::NetworkFault, 0.0)
             } else {
                 let a = clamp(a, -1.0, 1.0);
-                let target = match h.mode() {
-                    ActionMode::Setpoint => {
-                        let half = 0.5 * (h.yaw_max_deg - h.yaw_min_deg);
-                        let mid = 0.5 * (h.yaw_max_deg + h.yaw_min_deg);
-                        a * half + mid
-                    }
-                    ActionMode::YawChange => self.command_deg + a * max_step,
-                };
+                let target = h.yaw_target_deg(a, self.command_deg);
                 let status = if self.windows.is_full() {
                     Status::Ok
                 } else {

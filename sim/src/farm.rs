@@ -14,21 +14,11 @@ use crate::sensors::{sector_points, SectorInputs, SectorSensors, SlidingMean};
 use crate::turbine::{TurbineCurves, YawActuator, HUB_HEIGHT_M, ROTOR_DIAMETER_M};
 use crate::turbulence_box::{BoxGrid, TurbulenceBox};
 use crate::wake::{
-    AddedTurbulence, AinslieDeficit, DeficitModel, HillVortex, Jimenez, LinearSum,
-    MadsenAddedTurbulence, ParticleMotionInput, RotorAverage, SevenPoint, Superposition,
-    WakeMotion,
+    AddedTurbulence, DeficitModel, DeflectionModel, ParticleMotionInput, RotorAverage,
+    Superposition, WakeModels, WakeParts,
 };
 use std::collections::VecDeque;
 use std::sync::Arc;
-
-/// Which self-induced wake motion deflects yawed wakes.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Deflection {
-    /// Hill-vortex self-induced motion (default, the paper's set-up).
-    HillVortex,
-    /// Jimenez skew-angle deflection.
-    Jimenez,
-}
 
 /// Farm layout, inflow and solver settings.
 #[derive(Clone, Debug, PartialEq)]
@@ -47,36 +37,41 @@ pub struct FarmConfig {
     pub particle_spacing_d: f64,
     /// Low-pass cut-off of particle motion: fc = U / (cutoff_d x D).
     pub cutoff_d: f64,
-    /// Wake deflection model.
-    pub deflection: Deflection,
+    /// The wake model's parts (deficit, deflection, superposition, added turbulence, rotor
+    /// average); the defaults are the paper's set-up.
+    pub wake: WakeModels,
     /// Yaw rate limit, deg/s.
     pub yaw_rate_deg_s: f64,
     /// Yaw range, deg.
     pub yaw_limit_deg: f64,
     /// Sector-sensor window, s (10 minutes).
     pub sensor_window_s: f64,
-    /// Add wake-added turbulence.
-    pub added_turbulence: bool,
 }
 
 impl FarmConfig {
     /// The paper's case: 3 x SWT-2.3-93 inline at `spacing_d` diameters, 10 m/s, 270 deg, TI 5 %.
     pub fn paper(spacing_d: f64) -> Self {
-        let d = ROTOR_DIAMETER_M;
         FarmConfig {
-            turbines_xy_m: (0..3).map(|i| (i as f64 * spacing_d * d, 0.0)).collect(),
+            turbines_xy_m: Self::inline_row(3, spacing_d),
             ws_ms: 10.0,
             ti: 0.05,
             wd_deg: 270.0,
             dt_s: 1.0,
             particle_spacing_d: 0.2,
             cutoff_d: 4.0,
-            deflection: Deflection::HillVortex,
+            wake: WakeModels::default(),
             yaw_rate_deg_s: 0.25,
             yaw_limit_deg: 30.0,
             sensor_window_s: 600.0,
-            added_turbulence: true,
         }
+    }
+
+    /// `n` turbines in a row along the wind, `spacing_d` rotor diameters apart, the first at
+    /// the origin (wind frame, m).
+    pub fn inline_row(n: usize, spacing_d: f64) -> Vec<(f64, f64)> {
+        (0..n)
+            .map(|i| (i as f64 * spacing_d * ROTOR_DIAMETER_M, 0.0))
+            .collect()
     }
 
     fn farm_length_m(&self) -> f64 {
@@ -92,12 +87,12 @@ impl FarmConfig {
 pub struct FarmModels {
     /// Deficit model.
     pub deficit: Box<dyn DeficitModel>,
-    /// Wake motion.
-    pub motion: Box<dyn WakeMotion>,
+    /// Deflection (self-induced wake motion).
+    pub deflection: Box<dyn DeflectionModel>,
     /// Superposition.
     pub superposition: Box<dyn Superposition>,
-    /// Added-turbulence scaling.
-    pub added: Box<dyn AddedTurbulence>,
+    /// Added-turbulence scaling (none: the small-scale field is not sampled).
+    pub added: Option<Box<dyn AddedTurbulence>>,
     /// Rotor average.
     pub rotor: Box<dyn RotorAverage>,
     /// Power and thrust curves.
@@ -107,14 +102,18 @@ pub struct FarmModels {
 }
 
 impl FarmModels {
-    /// The default models for `cfg` (builds the Ainslie table for `cfg.ti`).
+    /// The models `cfg.wake` names, for `cfg` (the Ainslie table is built for `cfg.ti`, out
+    /// to twice the farm's length plus 4 D).
     pub fn new(cfg: &FarmConfig, seed: u64) -> Self {
         let d = ROTOR_DIAMETER_M;
         let x_max_r = 2.0 * (cfg.farm_length_m() + 4.0 * d) / (0.5 * d);
-        let motion: Box<dyn WakeMotion> = match cfg.deflection {
-            Deflection::HillVortex => Box::new(HillVortex),
-            Deflection::Jimenez => Box::new(Jimenez::default()),
-        };
+        Self::from_parts(cfg.wake.build(cfg.ti, x_max_r.max(40.0)), seed)
+    }
+
+    /// Models from parts built elsewhere (a library user's own deficit or deflection model,
+    /// for instance), with the SWT-2.3-93 curves and the small-scale field of `seed`.
+    pub fn from_parts(parts: WakeParts, seed: u64) -> Self {
+        let d = ROTOR_DIAMETER_M;
         let grid = BoxGrid {
             nx: 64,
             ny: 64,
@@ -130,11 +129,11 @@ impl FarmModels {
         };
         let small_scale = mann::generate(grid, iso, 1.0, 1.0, seed ^ 0x5eed_add7);
         FarmModels {
-            deficit: Box::new(AinslieDeficit::new(cfg.ti, x_max_r.max(40.0))),
-            motion,
-            superposition: Box::new(LinearSum),
-            added: Box::new(MadsenAddedTurbulence::default()),
-            rotor: Box::new(SevenPoint::default()),
+            deficit: parts.deficit,
+            deflection: parts.deflection,
+            superposition: parts.superposition,
+            added: parts.added_turbulence,
+            rotor: parts.rotor_average,
             curves: TurbineCurves::swt23(),
             small_scale,
         }
@@ -459,8 +458,8 @@ impl Farm {
             }
             if let Some((d_ms, frac, dfrac, _u_emit)) = self.wake_at(j, x, y, z) {
                 acc = self.models.superposition.add(acc, d_ms);
-                if self.cfg.added_turbulence {
-                    let sigma = self.models.added.sigma_ms(frac, dfrac);
+                if let Some(model) = self.models.added.as_ref() {
+                    let sigma = model.sigma_ms(frac, dfrac);
                     let off = 37.0 * j as f64;
                     let xi =
                         self.models.small_scale.sample(0, bx + off, by + off, bz) / self.small_std;
@@ -572,7 +571,7 @@ impl Farm {
                     diameter_m: ROTOR_DIAMETER_M,
                     transport_ms: self.cfg.ws_ms,
                 };
-                let si = self.models.motion.self_induced(&input);
+                let si = self.models.deflection.self_induced(&input);
                 p.x += (self.cfg.ws_ms + si[0]) * dt;
                 p.y += (p.vy_f + si[1]) * dt;
                 p.z += (p.vz_f + si[2]) * dt;

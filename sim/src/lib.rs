@@ -2,8 +2,8 @@
 //!
 //! - [`mann`]: Mann turbulence boxes (spectral tensor, FFT synthesis, seeded).
 //! - [`turbulence_box`]: box storage, sampling, files (wakesteer and HAWC2 formats).
-//! - [`wake`]: the wake model's parts (deficit, motion/deflection, superposition, added
-//!   turbulence, rotor average), each a trait with one default.
+//! - [`wake`]: the wake model's parts (deficit, deflection, superposition, added turbulence,
+//!   rotor average), one file per kind, chosen by name in [`WakeModels`].
 //! - [`farm`]: the DWM farm that steps particles and turbines through a box.
 //! - [`turbine`]: SWT-2.3-93 curves and the yaw actuator.
 //! - [`sensors`]: rotor-sector inflow sensors with 10-minute sliding statistics.
@@ -21,5 +21,6 @@ pub mod turbine;
 pub mod turbulence_box;
 pub mod wake;
 
-pub use farm::{Deflection, Farm, FarmConfig, FarmModels, TurbineState};
+pub use farm::{Farm, FarmConfig, FarmModels, TurbineState};
 pub use turbulence_box::{BoxGrid, BoxMeta, TurbulenceBox};
+pub use wake::WakeModels;

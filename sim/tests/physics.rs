@@ -5,7 +5,8 @@
 use std::sync::{Arc, OnceLock};
 use wakesteer_sim::pool::BoxSpec;
 use wakesteer_sim::turbine::TurbineCurves;
-use wakesteer_sim::{BoxGrid, Deflection, Farm, FarmConfig, FarmModels, TurbulenceBox};
+use wakesteer_sim::wake::DeflectionKind;
+use wakesteer_sim::{BoxGrid, Farm, FarmConfig, FarmModels, TurbulenceBox};
 
 /// A small box (1024 x 32 x 32, 3 x 8 x 8 m: 3 km by 256 m by 256 m), TI 5 % at 10 m/s.
 fn test_box() -> Arc<TurbulenceBox> {
@@ -125,9 +126,9 @@ fn waked_turbine_loses_power_and_recovers_with_spacing() {
 
 #[test]
 fn yawing_the_front_turbine_raises_the_second_turbines_power() {
-    for deflection in [Deflection::HillVortex, Deflection::Jimenez] {
+    for deflection in [DeflectionKind::HillVortex, DeflectionKind::Jimenez] {
         let mut cfg = FarmConfig::paper(6.0);
-        cfg.deflection = deflection;
+        cfg.wake.deflection = deflection;
         let p0 = mean_power(cfg.clone(), test_box(), &[0.0, 0.0, 0.0], 900.0, 200.0);
         for yaw in [20.0, -20.0] {
             let p = mean_power(cfg.clone(), test_box(), &[yaw, 0.0, 0.0], 900.0, 200.0);

@@ -103,7 +103,9 @@ const SUBSET_DEL_PCT: f64 = 18.0;
 /// A surrogate file of `members` one-layer networks on `inputs` features, member m returning
 /// feature m (so the ensemble's estimate is the mean of the first `members` features).
 fn picker_surrogate(inputs: usize, members: usize) -> DelSurrogate {
-    use wakesteer_export::{paper_header, Activation, ActorSpec, LayerSpec, PolicySpec, Provenance};
+    use wakesteer_export::{
+        paper_header, Activation, ActorSpec, LayerSpec, PolicySpec, Provenance,
+    };
     let provenance = Provenance {
         source: 2,
         config_hash: 0,
@@ -120,7 +122,9 @@ fn picker_surrogate(inputs: usize, members: usize) -> DelSurrogate {
                 inputs,
                 outputs: 1,
                 activation: Activation::Identity,
-                weights: (0..inputs).map(|k| if k == m { 1.0 } else { 0.0 }).collect(),
+                weights: (0..inputs)
+                    .map(|k| if k == m { 1.0 } else { 0.0 })
+                    .collect(),
                 bias: vec![0.0],
             }],
         })
@@ -134,7 +138,10 @@ fn ensembles_average_and_paper_input_files_read_the_first_nine_features() {
     let x: [f32; SURROGATE_INPUTS] = std::array::from_fn(|k| 100.0 * (k + 1) as f32);
     let three = picker_surrogate(SURROGATE_INPUTS, 3);
     assert_eq!(three.members(), 3);
-    assert!((three.predict(&x) - 200.0).abs() < 1e-9, "mean of 100, 200, 300");
+    assert!(
+        (three.predict(&x) - 200.0).abs() < 1e-9,
+        "mean of 100, 200, 300"
+    );
     // A 9-input file ignores the asymmetry features.
     let nine = picker_surrogate(9, 1);
     assert_eq!(nine.input_dim(), 9);

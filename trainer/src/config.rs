@@ -5,15 +5,9 @@
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
-/// How an action in [-1, 1] becomes a yaw command.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ActionMode {
-    /// Setpoint in [-yaw_limit, yaw_limit] that the actuator approaches at the rate limit.
-    Setpoint,
-    /// Change of the setpoint by action x rate x interval.
-    YawChange,
-}
+/// How an action in [-1, 1] becomes a yaw command: the runtime's own enum (`"setpoint"` or
+/// `"yaw_change"` in the config), so the environment and the turbine share one mapping.
+pub use wakesteer_export::runtime::blob::ActionMode;
 
 /// The DEL-increase limit: a number of percent points or `"none"`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -112,6 +106,9 @@ pub struct EnvConfig {
     pub warmup_steps: usize,
     /// The reward's DEL estimator.
     pub del_estimator: DelEstimator,
+    /// The wake model's parts (`[env.wake]`: deficit, deflection, superposition,
+    /// added_turbulence, rotor_average; defaults: the paper's set-up).
+    pub wake: wakesteer_sim::WakeModels,
 }
 
 impl Default for EnvConfig {
@@ -138,6 +135,7 @@ impl Default for EnvConfig {
             reset_interval: 1000,
             warmup_steps: 30,
             del_estimator: DelEstimator::Surrogate,
+            wake: wakesteer_sim::WakeModels::default(),
         }
     }
 }
@@ -269,8 +267,11 @@ impl Config {
                 "config: env.control_interval_s must be a whole multiple of env.sim_dt_s".into(),
             );
         }
-        if e.n_turbines == 0 || e.n_turbines > 16 || e.n_env == 0 || e.box_pool == 0 {
-            return Err("config: need 1..=16 turbines, n_env >= 1 and box_pool >= 1".into());
+        let max = wakesteer_export::runtime::MAX_ACTORS;
+        if e.n_turbines == 0 || e.n_turbines > max || e.n_env == 0 || e.box_pool == 0 {
+            return Err(format!(
+                "config: need 1..={max} turbines (one actor each in a blob), n_env >= 1 and box_pool >= 1"
+            ));
         }
         if e.window_len == 0 || e.window_len > wakesteer_export::runtime::MAX_WINDOW {
             return Err(format!(
@@ -311,5 +312,28 @@ mod tests {
         assert_eq!(c.env.del_estimator, DelEstimator::Rainflow);
         let e = Config::from_toml("[env]\ndel_estimator = \"hawc2\"").unwrap_err();
         assert!(e.contains("hawc2") || e.contains("del_estimator"), "{e}");
+    }
+
+    #[test]
+    fn the_wake_model_is_chosen_in_env_wake_and_saved_with_the_run() {
+        use wakesteer_sim::wake::{DeflectionKind, SuperpositionKind};
+        let c =
+            Config::from_toml("[env.wake]\ndeflection = \"jimenez\"\nsuperposition = \"squared\"")
+                .unwrap();
+        assert_eq!(c.env.wake.deflection, DeflectionKind::Jimenez);
+        let farm = crate::env::farm_config(&c.env);
+        assert_eq!(farm.wake.superposition, SuperpositionKind::Squared);
+        // The saved config (what `trainer train` writes) names it and reads back the same.
+        let saved = toml::to_string(&c).unwrap();
+        assert!(saved.contains("[env.wake]") && saved.contains("deflection = \"jimenez\""));
+        assert_eq!(Config::from_toml(&saved).unwrap(), c);
+        let e = Config::from_toml("[env.wake]\ndeflection = \"magic\"").unwrap_err();
+        assert!(e.contains("magic") || e.contains("deflection"), "{e}");
+        let e = Config::from_toml("[env.wake]\ndeflexion = \"jimenez\"").unwrap_err();
+        assert!(e.contains("deflexion"), "{e}");
+        // The paper config spells out the defaults.
+        let paper = concat!(env!("CARGO_MANIFEST_DIR"), "/../configs/paper.toml");
+        let (p, _) = Config::load(std::path::Path::new(paper)).unwrap();
+        assert_eq!(p.env.wake, wakesteer_sim::WakeModels::default());
     }
 }

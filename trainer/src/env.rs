@@ -11,7 +11,7 @@
 //! header that `trainer export` writes into the blob, so the policy sees in training exactly
 //! what it sees on the turbine.
 
-use crate::config::{ActionMode, DelEstimator, EnvConfig};
+use crate::config::{DelEstimator, EnvConfig};
 use crate::reward::{reward, Reward};
 use std::sync::Arc;
 use wakesteer_export::runtime::blob::BlobHeader;
@@ -29,10 +29,7 @@ pub fn header_for(cfg: &EnvConfig, provenance: Provenance) -> BlobHeader {
     h.yaw_min_deg = -cfg.yaw_limit_deg as f32;
     h.yaw_max_deg = cfg.yaw_limit_deg as f32;
     h.yaw_rate_deg_s = cfg.yaw_rate_deg_s as f32;
-    h.action_mode = match cfg.action_mode {
-        ActionMode::Setpoint => wakesteer_export::ActionMode::Setpoint as u8,
-        ActionMode::YawChange => wakesteer_export::ActionMode::YawChange as u8,
-    };
+    h.action_mode = cfg.action_mode as u8;
     h.obs_ranges[4] = wakesteer_export::ObsRange {
         lo: -cfg.yaw_limit_deg as f32,
         hi: cfg.yaw_limit_deg as f32,
@@ -41,12 +38,23 @@ pub fn header_for(cfg: &EnvConfig, provenance: Provenance) -> BlobHeader {
     h
 }
 
+/// The yaw setpoint (deg) an action gives: the runtime's mapping
+/// ([`BlobHeader::yaw_target_deg`], in f32 as on the turbine) of the action clamped to
+/// [-1, 1] (a non-finite action counts as 0), from the current setpoint `current_deg`.
+pub fn setpoint_for(header: &BlobHeader, a: f32, current_deg: f64) -> f64 {
+    let a = if a.is_finite() {
+        a.clamp(-1.0, 1.0)
+    } else {
+        0.0
+    };
+    header.yaw_target_deg(a, current_deg as f32) as f64
+}
+
 /// The farm config of the environment.
 pub fn farm_config(cfg: &EnvConfig) -> FarmConfig {
     let mut f = FarmConfig::paper(cfg.spacing_d);
-    f.turbines_xy_m = (0..cfg.n_turbines)
-        .map(|i| (i as f64 * cfg.spacing_d * 93.0, 0.0))
-        .collect();
+    f.turbines_xy_m = FarmConfig::inline_row(cfg.n_turbines, cfg.spacing_d);
+    f.wake = cfg.wake;
     f.ws_ms = cfg.ws_ms;
     f.ti = cfg.ti;
     f.dt_s = cfg.sim_dt_s;
@@ -374,20 +382,14 @@ impl FarmEnv {
         self.observe()
     }
 
-    /// Map an action in [-1, 1] to a yaw setpoint for turbine `i`.
+    /// Map an action in [-1, 1] to a yaw setpoint for turbine `i`: [`setpoint_for`] with
+    /// this environment's blob header and the turbine's current setpoint.
     fn setpoint(&self, i: usize, a: f32) -> f64 {
-        let a = if a.is_finite() {
-            a.clamp(-1.0, 1.0) as f64
-        } else {
-            0.0
-        };
-        match self.cfg.action_mode {
-            ActionMode::Setpoint => a * self.cfg.yaw_limit_deg,
-            ActionMode::YawChange => {
-                self.agents.turbines()[i].actuator.setpoint_deg
-                    + a * self.cfg.yaw_rate_deg_s * self.cfg.control_interval_s
-            }
-        }
+        setpoint_for(
+            &self.header,
+            a,
+            self.agents.turbines()[i].actuator.setpoint_deg,
+        )
     }
 
     /// One control interval with one action per agent.

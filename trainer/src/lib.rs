@@ -12,3 +12,17 @@ pub mod sac;
 pub mod static_yaw;
 pub mod surrogate;
 pub mod train;
+
+/// Make libtorch's CPU arithmetic the same on every x86-64 machine with AVX2: MKL's
+/// conditional numerical reproducibility (`MKL_CBWR=AVX2`), set before the first libtorch
+/// call unless the user set `MKL_CBWR` or `WAKESTEER_NATIVE_KERNELS=1`. MKL otherwise picks
+/// its kernels by CPU (AVX-512 here), and training diverges bit by bit between machines;
+/// libtorch's own element-wise kernels did not change a result here when capped
+/// (`ATEN_CPU_CAPABILITY=avx2`), so only MKL is set. Call it first thing in `main`.
+pub fn portable_kernels() {
+    if std::env::var_os("MKL_CBWR").is_none()
+        && std::env::var_os("WAKESTEER_NATIVE_KERNELS").is_none()
+    {
+        std::env::set_var("MKL_CBWR", "AVX2");
+    }
+}

@@ -122,6 +122,10 @@ enum Command {
         /// Skip the training throughput with the rainflow estimator.
         #[arg(long)]
         no_rainflow_training: bool,
+        /// Print only the training throughput (environment steps/s) and stop: what the
+        /// native-kernel comparison runs in a child process.
+        #[arg(long, hide = true)]
+        training_only: bool,
     },
     /// Write a policy blob for the runtime.
     Export {
@@ -309,11 +313,16 @@ fn run(cli: Cli) -> Result<(), String> {
             steps,
             env_steps,
             no_rainflow_training,
+            training_only,
         } => {
             let (cfg, _) = Config::load(&config)?;
             let full = cfg.train.total_steps;
             let est = cfg.env.del_estimator;
             let (sps, share) = bench::training_steps_per_s(&cfg, steps)?;
+            if training_only {
+                println!("{sps}");
+                return Ok(());
+            }
             println!(
                 "trainer bench ({}: {} agents x {} envs, batch {}, {} update(s) per vector step, DEL from the {:?}, {} threads): {sps:.1} environment steps/s with updates",
                 config.display(),
@@ -366,6 +375,31 @@ fn run(cli: Cli) -> Result<(), String> {
                 rf * 1e3,
                 rf / sur
             );
+            // MKL's own kernel choice (no MKL_CBWR), measured in a child process (MKL reads
+            // the setting once per process).
+            let exe = std::env::current_exe().map_err(|e| e.to_string())?;
+            let child = std::process::Command::new(exe)
+                .args([
+                    "bench",
+                    "--training-only",
+                    "--steps",
+                    &steps.to_string(),
+                    "--config",
+                ])
+                .arg(&config)
+                .env_remove("MKL_CBWR")
+                .env("WAKESTEER_NATIVE_KERNELS", "1")
+                .stderr(std::process::Stdio::null())
+                .output()
+                .map_err(|e| e.to_string())?;
+            match String::from_utf8_lossy(&child.stdout).trim().parse::<f64>() {
+                Ok(native) => println!(
+                    "  portable kernels (MKL_CBWR={}): {sps:.1} environment steps/s; MKL's native choice, same bench in a child process: {native:.1} ({:.2}x the portable path's throughput)",
+                    std::env::var("MKL_CBWR").unwrap_or_default(),
+                    native / sps
+                ),
+                Err(_) => println!("  native-kernel comparison failed: {}", String::from_utf8_lossy(&child.stdout)),
+            }
             if !no_rainflow_training && est != DelEstimator::Rainflow {
                 let mut c = cfg.clone();
                 c.env.del_estimator = DelEstimator::Rainflow;
@@ -580,6 +614,7 @@ fn resolve_run(run: Option<PathBuf>) -> Result<PathBuf, String> {
 }
 
 fn main() -> ExitCode {
+    wakesteer_trainer::portable_kernels();
     match run(Cli::parse()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

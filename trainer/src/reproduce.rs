@@ -278,7 +278,10 @@ pub fn run_task(
         });
         so_far.attempts += 1;
         let text = toml::to_string(&cfg).map_err(|e| e.to_string())?;
-        let text = format!("# trainer reproduce: run {} of {}\n{text}", run.name, study.config_path);
+        let text = format!(
+            "# trainer reproduce: run {} of {}\n{text}",
+            run.name, study.config_path
+        );
         let resume = dir.join("checkpoint/state.toml").exists();
         let steps = max_steps.map_or(cfg.train.total_steps, |m| m.min(cfg.train.total_steps));
         let t0 = std::time::Instant::now();
@@ -337,10 +340,18 @@ pub fn prepare_boxes(study: &Study, threads: usize) -> Result<(), String> {
 /// Run every unfinished task of the study in `out`, `jobs` child processes of `exe` at a
 /// time (`exe reproduce --out <out> --task <name> --threads <t>`, log in
 /// `runs/<name>/task.log`). Returns (tasks run, tasks skipped).
-pub fn run_all(out: &Path, exe: &Path, jobs: usize, threads: usize) -> Result<(usize, usize), String> {
+pub fn run_all(
+    out: &Path,
+    exe: &Path,
+    jobs: usize,
+    threads: usize,
+) -> Result<(usize, usize), String> {
     let study = Study::load(out)?;
     let runs = study.runs();
-    let pending: Vec<&RunSpec> = runs.iter().filter(|r| !run_finished(&study, out, r)).collect();
+    let pending: Vec<&RunSpec> = runs
+        .iter()
+        .filter(|r| !run_finished(&study, out, r))
+        .collect();
     let skipped = runs.len() - pending.len();
     if !pending.is_empty() {
         prepare_boxes(&study, threads)?;
@@ -543,7 +554,11 @@ fn read_numeric_csv(p: &Path) -> Result<(Vec<String>, Vec<Vec<f64>>), String> {
         .collect();
     let rows = lines
         .filter(|l| !l.trim().is_empty())
-        .map(|l| l.split(',').map(|v| v.parse().unwrap_or(f64::NAN)).collect())
+        .map(|l| {
+            l.split(',')
+                .map(|v| v.parse().unwrap_or(f64::NAN))
+                .collect()
+        })
         .collect();
     Ok((header, rows))
 }
@@ -574,9 +589,15 @@ fn eval_series(eval_dir: &Path, n: usize) -> Result<EvalSeries, String> {
         .collect::<Result<_, _>>()?;
     Ok((
         rows.iter().map(|r| r[ct]).collect(),
-        rows.iter().map(|r| pa.iter().map(|&c| r[c]).sum()).collect(),
-        rows.iter().map(|r| pb.iter().map(|&c| r[c]).sum()).collect(),
-        cy.iter().map(|&c| rows.iter().map(|r| r[c]).collect()).collect(),
+        rows.iter()
+            .map(|r| pa.iter().map(|&c| r[c]).sum())
+            .collect(),
+        rows.iter()
+            .map(|r| pb.iter().map(|&c| r[c]).sum())
+            .collect(),
+        cy.iter()
+            .map(|&c| rows.iter().map(|r| r[c]).collect())
+            .collect(),
     ))
 }
 
@@ -672,17 +693,17 @@ pub fn representative<'a>(runs: &[&'a RunResult]) -> Option<&'a RunResult> {
 pub fn write_report(out: &Path, static_pts: &[StaticPoint]) -> Result<PathBuf, String> {
     let (study, results) = gather(out)?;
     if results.is_empty() {
-        return Err(format!("{}: no finished run to report on yet", out.display()));
+        return Err(format!(
+            "{}: no finished run to report on yet",
+            out.display()
+        ));
     }
     let base = study.base()?;
     let figs = out.join("figures");
     let pols = out.join("policies");
     std::fs::create_dir_all(&figs).map_err(|e| e.to_string())?;
     std::fs::create_dir_all(&pols).map_err(|e| e.to_string())?;
-    let total_steps = study
-        .run_config(&study.runs()[0], 1)?
-        .train
-        .total_steps as f64;
+    let total_steps = study.run_config(&study.runs()[0], 1)?.train.total_steps as f64;
 
     // runs.csv: one line per finished run.
     let mut csv = String::from("run,delta_max,seed,power_gain,delta_rainflow_pct,delta_surrogate_pct,within_rainflow,within_surrogate,final_r_power,yaw_travel_deg_per_h,yaw_reversals_per_h,train_wall_s\n");
@@ -717,10 +738,7 @@ pub fn write_report(out: &Path, static_pts: &[StaticPoint]) -> Result<PathBuf, S
         .delta_max
         .iter()
         .filter_map(|d| {
-            let runs: Vec<&RunResult> = results
-                .iter()
-                .filter(|r| r.spec.delta_max == *d)
-                .collect();
+            let runs: Vec<&RunResult> = results.iter().filter(|r| r.spec.delta_max == *d).collect();
             representative(&runs).map(|rep| Group {
                 label: delta_label(d),
                 limit: d.pct(),
@@ -861,10 +879,7 @@ pub fn write_report(out: &Path, static_pts: &[StaticPoint]) -> Result<PathBuf, S
             .iter()
             .map(|r| training_curve(&out.join("runs").join(&r.spec.name)))
             .collect::<Result<_, _>>()?;
-        for (lines, pick) in [
-            (&mut power_lines, 1usize),
-            (&mut penalty_lines, 2usize),
-        ] {
+        for (lines, pick) in [(&mut power_lines, 1usize), (&mut penalty_lines, 2usize)] {
             let per_seed: Vec<Vec<Option<f64>>> = curves
                 .iter()
                 .map(|c| {
@@ -888,9 +903,19 @@ pub fn write_report(out: &Path, static_pts: &[StaticPoint]) -> Result<PathBuf, S
                 lo.push((x, vals.iter().cloned().fold(f64::INFINITY, f64::min)));
                 hi.push((x, vals.iter().cloned().fold(f64::NEG_INFINITY, f64::max)));
             }
-            lines.push((format!("Delta_max {}: mean of {} seeds", g.label, g.runs.len()), k, false, mean));
+            lines.push((
+                format!("Delta_max {}: mean of {} seeds", g.label, g.runs.len()),
+                k,
+                false,
+                mean,
+            ));
             if g.runs.len() > 1 {
-                lines.push((format!("Delta_max {}: seed min / max", g.label), k, true, lo));
+                lines.push((
+                    format!("Delta_max {}: seed min / max", g.label),
+                    k,
+                    true,
+                    lo,
+                ));
                 lines.push((String::new(), k, true, hi));
             }
         }
@@ -921,8 +946,14 @@ pub fn write_report(out: &Path, static_pts: &[StaticPoint]) -> Result<PathBuf, S
         .iter()
         .map(|g| {
             (
-                format!("Delta_max {}: farm power, representative seed {}", g.label, g.rep.spec.seed),
-                format!("Delta_max {}: commanded yaw, representative seed {}", g.label, g.rep.spec.seed),
+                format!(
+                    "Delta_max {}: farm power, representative seed {}",
+                    g.label, g.rep.spec.seed
+                ),
+                format!(
+                    "Delta_max {}: commanded yaw, representative seed {}",
+                    g.label, g.rep.spec.seed
+                ),
             )
         })
         .collect();
@@ -1048,7 +1079,11 @@ pub fn write_report(out: &Path, static_pts: &[StaticPoint]) -> Result<PathBuf, S
     let _ = writeln!(
         md,
         "1. *Every policy above the baseline's power*: {} (lowest gain of any run {:+.2} %).",
-        if all_above { "**agrees**" } else { "**does not agree**" },
+        if all_above {
+            "**agrees**"
+        } else {
+            "**does not agree**"
+        },
         100.0 * worst
     );
     let ordered: Vec<(f64, f64)> = groups
@@ -1066,12 +1101,20 @@ pub fn write_report(out: &Path, static_pts: &[StaticPoint]) -> Result<PathBuf, S
     let _ = writeln!(
         md,
         "2. *Relaxed constraints give more power*: {} (mean gain by Delta_max: {}).",
-        if monotone { "**agrees**" } else { "**does not agree**" },
+        if monotone {
+            "**agrees**"
+        } else {
+            "**does not agree**"
+        },
         sorted
             .iter()
             .map(|(l, g)| format!(
                 "{}: {:+.2} %",
-                if l.is_finite() { format!("{l}") } else { "none".into() },
+                if l.is_finite() {
+                    format!("{l}")
+                } else {
+                    "none".into()
+                },
                 100.0 * g
             ))
             .collect::<Vec<_>>()
@@ -1089,8 +1132,10 @@ pub fn write_report(out: &Path, static_pts: &[StaticPoint]) -> Result<PathBuf, S
                     .map(|c| c.iter().map(|x| (x.0, x.2)).collect())
             })
             .collect::<Result<_, _>>()?;
-        let per: Vec<Vec<Option<f64>>> =
-            curves.iter().map(|c| binned(c, total_steps, bins)).collect();
+        let per: Vec<Vec<Option<f64>>> = curves
+            .iter()
+            .map(|c| binned(c, total_steps, bins))
+            .collect();
         let last_active = (0..bins)
             .filter(|&b| {
                 let v: Vec<f64> = per.iter().filter_map(|s| s[b]).collect();
@@ -1100,10 +1145,11 @@ pub fn write_report(out: &Path, static_pts: &[StaticPoint]) -> Result<PathBuf, S
             .map(|b| (b as f64 + 1.0) * total_steps / bins as f64);
         active.push((g.label.clone(), g.limit.unwrap_or(0.0), last_active));
     }
-    let penalty_ok = active.iter().all(|(_, l, last)| {
-        *l <= 10.0 || last.is_none_or(|s| s <= 1.5 * scaled_30k)
-    });
-    let _ = writeln!(
+    let penalty_ok = active
+        .iter()
+        .all(|(_, l, last)| *l <= 10.0 || last.is_none_or(|s| s <= 1.5 * scaled_30k));
+    let _ =
+        writeln!(
         md,
         "3. *The penalty stops being active after about 30,000 steps except at 10 %*: {} (last \
          step range where the seeds' mean r_penalty is below -0.01: {}; 30,000 steps at this \
@@ -1179,13 +1225,13 @@ pub fn write_report(out: &Path, static_pts: &[StaticPoint]) -> Result<PathBuf, S
             100.0 * b.power_gain,
             b.yaw0_deg,
             b.yaw1_deg,
-            groups
-                .iter()
-                .find(|g| g.limit.is_none())
-                .map_or("- (no unconstrained run)".into(), |g| format!(
+            groups.iter().find(|g| g.limit.is_none()).map_or(
+                "- (no unconstrained run)".into(),
+                |g| format!(
                     "{:.0} % of it",
                     100.0 * g.rep.eval.power_gain / b.power_gain.max(1e-9)
-                ))
+                )
+            )
         );
     }
     let disc = out.join("discussion.md");
@@ -1215,10 +1261,10 @@ pub fn slurm_script(out: &Path, exe: &str, max_parallel: usize) -> Result<String
     // Memory: the replay buffers (f32: obs, next obs, action, reward, done per transition),
     // the networks, and the page cache of the box pool (memory-mapped, read-only).
     let per_transition = 4 * (2 * wakesteer_export::runtime::OBS_DIM + 3);
-    let buffers_gib =
-        (cfg.env.n_turbines * cfg.sac.buffer_size.min(cfg.train.total_steps) * per_transition)
-            as f64
-            / (1u64 << 30) as f64;
+    let buffers_gib = (cfg.env.n_turbines
+        * cfg.sac.buffer_size.min(cfg.train.total_steps)
+        * per_transition) as f64
+        / (1u64 << 30) as f64;
     let [nx, ny, nz] = cfg.env.box_grid;
     let box_gib = (nx * ny * nz * 3 * 4) as f64 / (1u64 << 30) as f64;
     let mem_gib = (2.0 + buffers_gib + box_gib * cfg.env.box_pool as f64).ceil() as usize;

@@ -12,10 +12,10 @@
 use std::path::Path;
 use tch::nn::{self, Module, OptimizerConfig};
 use tch::{Device, Kind, Tensor};
-use wakesteer_sim::loads::surrogate::{FEATURE_NAMES, PAPER_INPUTS, SURROGATE_INPUTS};
 use wakesteer_export::{
     build_blob, paper_header, Activation, ActorSpec, LayerSpec, PolicySpec, Provenance,
 };
+use wakesteer_sim::loads::surrogate::{FEATURE_NAMES, PAPER_INPUTS, SURROGATE_INPUTS};
 
 /// Fit settings.
 #[derive(Clone, Debug)]

@@ -95,12 +95,7 @@ pub fn config_hash(cfg: &Config) -> u64 {
     wakesteer_export::fnv1a64(toml::to_string(&c).unwrap_or_default().as_bytes())
 }
 
-fn write_policy(
-    cfg: &Config,
-    learners: &[Sac],
-    steps: usize,
-    path: &Path,
-) -> Result<(), String> {
+fn write_policy(cfg: &Config, learners: &[Sac], steps: usize, path: &Path) -> Result<(), String> {
     let provenance = Provenance {
         source: 1,
         config_hash: config_hash(cfg),
@@ -153,8 +148,7 @@ fn update_learners(
             rest = tail;
             outs = out_tail;
             handles.push(s.spawn(move || {
-                for ((l, (b, noise)), out) in mine.iter_mut().zip(my_work).zip(my_out.iter_mut())
-                {
+                for ((l, (b, noise)), out) in mine.iter_mut().zip(my_work).zip(my_out.iter_mut()) {
                     *out = l.update_with_noise(&b, noise);
                 }
             }));

@@ -198,3 +198,53 @@ fn a_non_finite_del_estimate_is_an_error_not_a_zero_penalty() {
         other => panic!("expected NonFiniteDel, got {:?}", other.map(|r| r.reward)),
     }
 }
+
+/// One action mapping: with an asymmetric yaw range (-10..+30 deg, both action modes) the
+/// environment's setpoint for an action is the target the runtime's controller converges
+/// to for that action, bit for bit (the old environment mapped `a * yaw_limit`, which only
+/// agrees for symmetric ranges).
+#[test]
+fn environment_and_controller_share_the_action_mapping_for_an_asymmetric_range() {
+    use wakesteer_export::runtime::blob::ActionMode;
+    use wakesteer_trainer::env::setpoint_for;
+    for mode in [ActionMode::Setpoint, ActionMode::YawChange] {
+        let mut spec = synthetic::synthetic_policy(5, 1, &[8]);
+        spec.header.yaw_min_deg = -10.0;
+        spec.header.yaw_max_deg = 30.0;
+        spec.header.action_mode = mode as u8;
+        spec.header.window_len = 2;
+        let blob = AlignedBytes::new(&build_blob(&spec).unwrap());
+        let policy = Policy::from_bytes(blob.as_bytes()).unwrap();
+        let header = *policy.header();
+        let mut ctrl = Controller::new(&policy, 0).unwrap();
+        let sample = ScadaSample {
+            wind_speed_ms: 9.0,
+            wind_direction_deg: 270.0,
+            yaw_offset_deg: 0.0,
+        };
+        let mut last = None;
+        for _ in 0..400 {
+            let before = ctrl.command_deg();
+            let cmd = ctrl.step(&sample);
+            let target = setpoint_for(&header, cmd.action, before as f64) as f32;
+            assert_eq!(
+                target,
+                header.yaw_target_deg(cmd.action, before),
+                "{mode:?}: environment and runtime map the action differently"
+            );
+            last = Some((cmd, target));
+        }
+        let (cmd, target) = last.unwrap();
+        // Constant inputs: the command has reached the target (or the range limit).
+        let expect = target.clamp(header.yaw_min_deg, header.yaw_max_deg);
+        if mode == ActionMode::Setpoint {
+            assert_eq!(cmd.yaw_offset_deg, expect, "{mode:?}");
+            assert!(
+                (expect - 30.0 * cmd.action).abs() > 1e-3,
+                "the asymmetric range must make the old mapping wrong"
+            );
+        } else {
+            assert!(cmd.yaw_offset_deg >= -10.0 && cmd.yaw_offset_deg <= 30.0);
+        }
+    }
+}

@@ -51,6 +51,9 @@ fn copy_dir(from: &Path, to: &Path) {
 
 #[test]
 fn study_runs_skips_resumes_and_reports() {
+    // The child processes (the trainer binary) use the portable kernels; so must the part of
+    // the study this process trains itself.
+    wakesteer_trainer::portable_kernels();
     let root: PathBuf =
         std::env::temp_dir().join(format!("wakesteer-reproduce-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&root);
@@ -69,9 +72,18 @@ fn study_runs_skips_resumes_and_reports() {
     assert!(pts.len() >= 25, "coarse grid of 5 x 5 plus refinements");
     let report = write_report(&a, &pts).unwrap();
     let text = std::fs::read_to_string(&report).unwrap();
-    assert!(text.contains("| 20 | 2 |") && text.contains("| none | 2 |"), "{text}");
+    assert!(
+        text.contains("| 20 | 2 |") && text.contains("| none | 2 |"),
+        "{text}"
+    );
     assert!(text.contains("best static yaw"), "{text}");
-    for f in ["training.png", "power.png", "yaw.png", "static_vs_learned.png", "del_timeseries_dmax-20.png"] {
+    for f in [
+        "training.png",
+        "power.png",
+        "yaw.png",
+        "static_vs_learned.png",
+        "del_timeseries_dmax-20.png",
+    ] {
         assert!(a.join("figures").join(f).exists(), "missing figure {f}");
     }
     assert!(a.join("policies/dmax-none.bin").exists());
@@ -80,7 +92,10 @@ fn study_runs_skips_resumes_and_reports() {
     let policy = a.join("runs/dmax-20_seed-1/policy.bin");
     let before = std::fs::metadata(&policy).unwrap().modified().unwrap();
     assert_eq!(run_all(&a, exe, 2, 2).unwrap(), (0, 4));
-    assert_eq!(std::fs::metadata(&policy).unwrap().modified().unwrap(), before);
+    assert_eq!(
+        std::fs::metadata(&policy).unwrap().modified().unwrap(),
+        before
+    );
 
     // Interrupted after the step-12 checkpoint (what a kill leaves), then restarted.
     let b = root.join("b");
@@ -121,9 +136,9 @@ fn study_runs_skips_resumes_and_reports() {
     let script = reproduce::slurm_script(&a, "/opt/wakesteer/trainer", 2).unwrap();
     assert!(script.starts_with("#!/bin/bash\n"));
     assert!(script.contains("#SBATCH --array=0-3%2"), "{script}");
-    assert!(script.contains(
-        "RUNS=(dmax-20_seed-1 dmax-none_seed-1 dmax-20_seed-2 dmax-none_seed-2)"
-    ));
+    assert!(
+        script.contains("RUNS=(dmax-20_seed-1 dmax-none_seed-1 dmax-20_seed-2 dmax-none_seed-2)")
+    );
     assert!(script.contains(&format!(
         "srun /opt/wakesteer/trainer reproduce --out {} --task \"${{RUNS[$SLURM_ARRAY_TASK_ID]}}\"",
         a.display()

@@ -8,7 +8,7 @@ use std::process::ExitCode;
 use std::sync::Arc;
 use wakesteer_sim::mann::MannParams;
 use wakesteer_sim::pool::{self, BoxSpec};
-use wakesteer_sim::{BoxGrid, BoxMeta, Deflection, Farm, FarmConfig, FarmModels, TurbulenceBox};
+use wakesteer_sim::{BoxGrid, BoxMeta, Farm, FarmConfig, FarmModels, TurbulenceBox};
 
 #[derive(Parser)]
 #[command(
@@ -19,12 +19,6 @@ use wakesteer_sim::{BoxGrid, BoxMeta, Deflection, Farm, FarmConfig, FarmModels, 
 struct Cli {
     #[command(subcommand)]
     command: Command,
-}
-
-#[derive(Clone, Copy, clap::ValueEnum)]
-enum DeflectionArg {
-    Hill,
-    Jimenez,
 }
 
 /// Box grid and spacing (the paper's box by default).
@@ -85,9 +79,9 @@ enum Command {
         /// Simulator step, s.
         #[arg(long, default_value_t = 1.0)]
         dt: f64,
-        /// Wake deflection model.
-        #[arg(long, value_enum, default_value_t = DeflectionArg::Hill)]
-        deflection: DeflectionArg,
+        /// The wake model's parts (each a flag; defaults: the paper's set-up).
+        #[command(flatten)]
+        wake: wakesteer_sim::wake::WakeModels,
         /// Start with the yaw offsets already at --yaw (default: start at 0 and yaw at the rate limit).
         #[arg(long)]
         start_yawed: bool,
@@ -318,7 +312,7 @@ fn run(cli: Cli) -> Result<(), String> {
             duration,
             spacing_d,
             dt,
-            deflection,
+            wake,
             start_yawed,
             surrogate,
             loads,
@@ -330,16 +324,11 @@ fn run(cli: Cli) -> Result<(), String> {
                 .map(|p| wakesteer_sim::loads::surrogate::DelSurrogate::open(&p))
                 .transpose()?;
             let mut cfg = FarmConfig::paper(spacing_d);
-            cfg.turbines_xy_m = (0..yaw.len())
-                .map(|i| (i as f64 * spacing_d * 93.0, 0.0))
-                .collect();
+            cfg.turbines_xy_m = FarmConfig::inline_row(yaw.len(), spacing_d);
             cfg.ws_ms = inflow.ws;
             cfg.ti = inflow.ti;
             cfg.dt_s = dt;
-            cfg.deflection = match deflection {
-                DeflectionArg::Hill => Deflection::HillVortex,
-                DeflectionArg::Jimenez => Deflection::Jimenez,
-            };
+            cfg.wake = wake;
             if !(dt > 0.0 && duration > 0.0) {
                 return Err("--dt and --duration must be > 0".into());
             }

@@ -34,4 +34,3 @@ pub fn metrics_without_throughput(dir: &Path) -> Vec<String> {
         .map(|l| l.rsplit_once(',').map_or(l, |(a, _)| a).to_string())
         .collect()
 }
-

@@ -155,6 +155,7 @@ pub struct LayerRecord<'a> {
 
 /// Why a blob was rejected.
 #[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
 pub enum BlobError {
     /// Fewer bytes than the preamble's total length (or than a preamble plus trailer).
     Truncated {
@@ -240,6 +241,8 @@ pub enum BlobError {
     /// Two actors name the same turbine.
     DuplicateTurbine(u8),
 }
+
+impl core::error::Error for BlobError {}
 
 impl fmt::Display for BlobError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
@@ -371,6 +374,19 @@ fn check_header(h: &BlobHeader) -> Result<(), BlobError> {
 impl<'a> Policy<'a> {
     /// Parse and validate a blob in place. Weights are not copied: they stay where `bytes`
     /// lives (flash on the turbine). `bytes` must be 4-byte aligned.
+    ///
+    /// # Examples
+    ///
+    /// Anything that is not a valid blob is a typed error, never a panic:
+    ///
+    /// ```
+    /// use wakesteer_runtime::{BlobError, Policy};
+    ///
+    /// let words = [0u32; 16]; // 4-byte aligned, but not a blob
+    /// let bytes: &[u8] = bytemuck::cast_slice(&words);
+    /// assert!(matches!(Policy::from_bytes(bytes), Err(BlobError::BadMagic(_))));
+    /// assert!(matches!(Policy::from_bytes(&bytes[..3]), Err(BlobError::Truncated { .. })));
+    /// ```
     pub fn from_bytes(bytes: &'a [u8]) -> Result<Policy<'a>, BlobError> {
         let got = bytes.len();
         if got < PREAMBLE_LEN + TRAILER_LEN {

@@ -48,6 +48,7 @@ pub struct YawCommand {
 
 /// Why a controller could not be made.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum ControllerError {
     /// The blob has no actor for this turbine.
     UnknownTurbine(u8),
@@ -57,6 +58,8 @@ pub enum ControllerError {
         input_dim: u8,
     },
 }
+
+impl core::error::Error for ControllerError {}
 
 impl core::fmt::Display for ControllerError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
@@ -123,6 +126,29 @@ impl<'a> Controller<'a> {
     }
 
     /// One control interval.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use wakesteer_runtime::{Controller, Policy, ScadaSample, Status};
+    ///
+    /// /// Turbine 0's commands over a SCADA trace (one sample per control interval).
+    /// fn commands(policy: &Policy<'_>, trace: &[ScadaSample]) -> Option<f32> {
+    ///     let mut ctrl = Controller::new(policy, 0).ok()?;
+    ///     let mut last = None;
+    ///     for s in trace {
+    ///         let cmd = ctrl.step(s);
+    ///         // Whatever the sample (NaN, out of range), the command is finite, inside the
+    ///         // yaw range and rate-limited; the status says how it was made.
+    ///         assert!(cmd.yaw_offset_deg.is_finite());
+    ///         if cmd.status == Status::Ok {
+    ///             last = Some(cmd.yaw_offset_deg);
+    ///         }
+    ///     }
+    ///     last
+    /// }
+    /// # let _ = commands;
+    /// ```
     pub fn step(&mut self, s: &ScadaSample) -> YawCommand {
         let h = &self.header;
         let max_step = h.yaw_rate_deg_s * h.control_interval_s;

@@ -1,6 +1,10 @@
 //! Helpers for the cross-crate tests: build the firmware, run it under QEMU, replay the same
 //! trace through the host runtime, and compare.
 
+/// The README's code blocks, compiled as doctests (`cargo test --doc -p wakesteer-tests`).
+#[doc = include_str!("../../README.md")]
+pub struct ReadmeExamples;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Duration;

@@ -8,8 +8,10 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
 source scripts/libtorch-env.sh
+# OUT may be absolute or relative (to the repository root); from here on it is absolute.
 out=${OUT:-out}
 mkdir -p "$out"
+out=$(cd "$out" && pwd)
 trainer="cargo run -q --release -p wakesteer-trainer --"
 if [ "${DEMO_SYNTHETIC:-0}" = 1 ]; then
   $trainer export --synthetic --seed 1 --out "$out/policy.bin"
@@ -19,7 +21,7 @@ else
   $trainer export --run runs/quick-demo --out "$out/policy.bin"
 fi
 $trainer scada-trace --seed 7 --samples 2400 --out "$out/trace.bin"
-(cd firmware-example && WAKESTEER_POLICY="$root/$out/policy.bin" WAKESTEER_TRACE="$root/$out/trace.bin" \
+(cd firmware-example && WAKESTEER_POLICY="$out/policy.bin" WAKESTEER_TRACE="$out/trace.bin" \
   cargo build -q --release --bin firmware)
 echo "running firmware under qemu-system-arm (mps2-an386, Cortex-M4F)..."
 set +e

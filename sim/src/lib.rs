@@ -19,6 +19,7 @@ pub mod pool;
 pub mod sensors;
 pub mod turbine;
 pub mod turbulence_box;
+pub mod validate;
 pub mod wake;
 
 pub use farm::{Farm, FarmConfig, FarmModels, TurbineState};

@@ -261,6 +261,33 @@ impl Config {
     /// Ranges a run cannot work with.
     pub fn validate(&self) -> Result<(), String> {
         let e = &self.env;
+        // The physical inputs: the simulator's own checks, named by their config keys.
+        let [nx, ny, nz] = e.box_grid;
+        let [dx, dy, dz] = e.box_spacing_m;
+        let grid = wakesteer_sim::BoxGrid {
+            nx,
+            ny,
+            nz,
+            dx,
+            dy,
+            dz,
+        };
+        let physical = || -> Result<(), wakesteer_sim::validate::InvalidInput> {
+            use wakesteer_sim::validate as v;
+            v::wind_speed("env.ws_ms", e.ws_ms)?;
+            v::turbulence_intensity("env.ti", e.ti)?;
+            v::spacing_d("env.spacing_d", e.spacing_d)?;
+            v::positive_time("env.sim_dt_s", e.sim_dt_s)?;
+            v::positive_time("env.yaw_rate_deg_s", e.yaw_rate_deg_s)?;
+            v::box_grid("env.box_grid", "env.box_spacing_m", &grid)
+        };
+        physical().map_err(|x| format!("config: {x}"))?;
+        if !(e.yaw_limit_deg > 0.0 && e.yaw_limit_deg <= 90.0) {
+            return Err(format!(
+                "config: env.yaw_limit_deg = {}: expected (0, 90] deg",
+                e.yaw_limit_deg
+            ));
+        }
         let ratio = e.control_interval_s / e.sim_dt_s;
         if !(e.sim_dt_s > 0.0) || (ratio - ratio.round()).abs() > 1e-9 || ratio < 1.0 {
             return Err(

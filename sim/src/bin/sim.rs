@@ -8,6 +8,7 @@ use std::process::ExitCode;
 use std::sync::Arc;
 use wakesteer_sim::mann::MannParams;
 use wakesteer_sim::pool::{self, BoxSpec};
+use wakesteer_sim::validate;
 use wakesteer_sim::{BoxGrid, BoxMeta, Farm, FarmConfig, FarmModels, TurbulenceBox};
 
 #[derive(Parser)]
@@ -33,8 +34,19 @@ struct GridArgs {
 }
 
 impl GridArgs {
+    /// The grid, checked (`--grid`, `--spacing`).
     fn box_grid(&self) -> Result<BoxGrid, String> {
-        grid_from(&self.grid, &self.spacing)
+        let g = grid_from(&self.grid, &self.spacing)?;
+        validate::box_grid("--grid", "--spacing", &g).map_err(|e| e.to_string())?;
+        Ok(g)
+    }
+}
+
+impl InflowArgs {
+    /// Check `--ws` and `--ti` (the grid is checked where a box is made from it).
+    fn check(&self) -> Result<(), String> {
+        validate::wind_speed("--ws", self.ws).map_err(|e| e.to_string())?;
+        validate::turbulence_intensity("--ti", self.ti).map_err(|e| e.to_string())
     }
 }
 
@@ -248,6 +260,7 @@ fn grid_from(g: &[usize], s: &[f64]) -> Result<BoxGrid, String> {
 }
 
 fn load_inflow(a: &InflowArgs) -> Result<TurbulenceBox, String> {
+    a.check()?;
     if let Some(p) = &a.box_file {
         return TurbulenceBox::open(p, true).map_err(|e| e.to_string());
     }
@@ -329,9 +342,13 @@ fn run(cli: Cli) -> Result<(), String> {
             cfg.ti = inflow.ti;
             cfg.dt_s = dt;
             cfg.wake = wake;
-            if !(dt > 0.0 && duration > 0.0) {
-                return Err("--dt and --duration must be > 0".into());
-            }
+            let check = || -> Result<(), validate::InvalidInput> {
+                validate::positive_time("--dt", dt)?;
+                validate::positive_time("--duration", duration)?;
+                validate::spacing_d("--spacing-d", spacing_d)?;
+                validate::yaw_offsets("--yaw", &yaw, cfg.yaw_limit_deg)
+            };
+            check().map_err(|e| e.to_string())?;
             let turb = load_inflow(&inflow)?.shared();
             let models = Arc::new(FarmModels::new(&cfg, inflow.seed));
             let mut farm = Farm::new(cfg, turb, models);

@@ -16,6 +16,7 @@ pub mod mann;
 pub mod parallel;
 pub mod plot;
 pub mod pool;
+pub mod progress;
 pub mod sensors;
 pub mod turbine;
 pub mod turbulence_box;

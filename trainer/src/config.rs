@@ -36,7 +36,8 @@ impl DeltaMax {
         }
     }
 
-    /// Parse a CLI value: a number or "none".
+    /// Parse a CLI value: a number or "none" (also `str::parse`, so clap parses
+    /// `--delta-max` into a `DeltaMax` directly).
     pub fn parse(s: &str) -> Result<Self, String> {
         if s.eq_ignore_ascii_case("none") {
             Ok(DeltaMax::Named(DeltaMaxName::None))
@@ -45,6 +46,13 @@ impl DeltaMax {
                 .map(DeltaMax::Pct)
                 .map_err(|_| format!("--delta-max: '{s}' is neither a number nor 'none'"))
         }
+    }
+}
+
+impl std::str::FromStr for DeltaMax {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        DeltaMax::parse(s)
     }
 }
 

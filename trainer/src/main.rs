@@ -33,7 +33,7 @@ enum Command {
         config: PathBuf,
         /// DEL-increase limit in percent points, or "none" (overrides the config).
         #[arg(long)]
-        delta_max: Option<String>,
+        delta_max: Option<DeltaMax>,
         /// Seed (overrides the config).
         #[arg(long)]
         seed: Option<u64>,
@@ -229,7 +229,7 @@ fn run(cli: Cli) -> Result<(), String> {
         } => {
             let (mut cfg, _) = Config::load(&config)?;
             if let Some(d) = delta_max {
-                cfg.env.delta_max = DeltaMax::parse(&d)?;
+                cfg.env.delta_max = d;
             }
             if let Some(s) = seed {
                 cfg.train.seed = s;

@@ -323,11 +323,7 @@ pub fn prepare_boxes(study: &Study, threads: usize) -> Result<(), String> {
         .map(|k| cfg.env.box_seed + k)
         .collect();
     seeds.push(study.eval_box_seed);
-    let pb = indicatif::ProgressBar::new(seeds.len() as u64);
-    pb.set_style(
-        indicatif::ProgressStyle::with_template("boxes {bar:30} {pos}/{len} [{elapsed} < {eta}]")
-            .expect("template"),
-    );
+    let pb = wakesteer_sim::progress::bar(seeds.len() as u64, "boxes");
     let done = wakesteer_sim::parallel::map_in_order(&seeds, threads, |&s| {
         let r = train::pool_box(&cfg, s).map(|_| ());
         pb.inc(1);
@@ -357,13 +353,7 @@ pub fn run_all(
         prepare_boxes(&study, threads)?;
     }
     let per_task = (threads / jobs.max(1)).max(1);
-    let pb = indicatif::ProgressBar::new(pending.len() as u64);
-    pb.set_style(
-        indicatif::ProgressStyle::with_template(
-            "study {bar:30} {pos}/{len} runs [{elapsed} < {eta}] {msg}",
-        )
-        .expect("template"),
-    );
+    let pb = wakesteer_sim::progress::bar(pending.len() as u64, "study runs");
     let mut queue = pending.iter();
     let mut running: Vec<(String, std::process::Child)> = Vec::new();
     let mut failed: Vec<String> = Vec::new();

@@ -321,7 +321,7 @@ pub fn fit(
         }
         .build(&vs, cfg.lr)
         .map_err(|e| e.to_string())?;
-        let pb = indicatif::ProgressBar::new(cfg.epochs as u64);
+        let pb = wakesteer_sim::progress::bar(cfg.epochs as u64, "fit epochs");
         for epoch in 0..cfg.epochs {
             let loss = ((net(&xt) - &yt).square() * &wt).mean(Kind::Float);
             opt.backward_step(&loss);

@@ -9,7 +9,7 @@
 use crate::config::{Config, DelEstimator};
 use crate::env::{farm_config, header_for, FarmEnv};
 use crate::sac::{Batch, Losses, ReplayBuffer, Sac, UpdateNoise};
-use indicatif::{ProgressBar, ProgressStyle};
+use wakesteer_sim::progress::bar;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::collections::HashMap;
@@ -291,10 +291,7 @@ pub fn train_steps(
     let n_agents = e.n_turbines;
 
     // Box pool (generated once, cached on disk) and one environment per slot.
-    let pb = ProgressBar::new(e.box_pool as u64);
-    pb.set_style(
-        ProgressStyle::with_template("box pool {bar:30} {pos}/{len} [{elapsed}]").unwrap(),
-    );
+    let pb = bar(e.box_pool as u64, "box pool");
     let mut pool_boxes = Vec::new();
     for k in 0..e.box_pool as u64 {
         pool_boxes.push(pool_box(cfg, e.box_seed + k)?);
@@ -385,13 +382,7 @@ pub fn train_steps(
 
     let vector_steps = total_steps.div_ceil(e.n_env);
     let mut learning_clock: Option<(std::time::Instant, usize)> = None;
-    let pb = ProgressBar::new(vector_steps as u64);
-    pb.set_style(
-        ProgressStyle::with_template(
-            "training {bar:30} {pos}/{len} vector steps [{elapsed} < {eta}] {msg}",
-        )
-        .unwrap(),
-    );
+    let pb = bar(vector_steps as u64, "training (vector steps)");
     let start = std::time::Instant::now();
     let threads = cfg.train.threads.clamp(1, e.n_env.max(1));
     let update_threads = cfg.train.threads.clamp(1, n_agents.max(1));

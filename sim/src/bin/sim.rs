@@ -1,7 +1,7 @@
 //! `sim`: run a farm with given yaw offsets, build a pool of turbulence boxes, or benchmark.
 
 use clap::{Parser, Subcommand};
-use indicatif::{ProgressBar, ProgressStyle};
+
 use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -307,16 +307,7 @@ fn load_inflow(a: &InflowArgs) -> Result<TurbulenceBox, String> {
     Ok(b)
 }
 
-fn bar(len: u64, what: &str) -> ProgressBar {
-    let pb = ProgressBar::new(len);
-    pb.set_style(
-        ProgressStyle::with_template(&format!(
-            "{what} {{bar:40}} {{pos}}/{{len}} [{{elapsed}} < {{eta}}]"
-        ))
-        .unwrap(),
-    );
-    pb
-}
+use wakesteer_sim::progress::bar;
 
 fn run(cli: Cli) -> Result<(), String> {
     match cli.command {

@@ -2,10 +2,14 @@
 //! training and evaluation, and the paper's study (`reproduce`, with the static-yaw
 //! reference). The `trainer` binary is the CLI.
 
+pub mod adam;
 pub mod bench;
+pub mod checkpoint;
 pub mod config;
 pub mod env;
 pub mod eval;
+pub mod metrics;
+pub mod replay;
 pub mod reproduce;
 pub mod reward;
 pub mod sac;

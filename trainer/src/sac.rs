@@ -5,9 +5,12 @@
 //! tanh(N(mean, std)) in [-1, 1]. Two Q networks (obs, action) -> 256 -> 256 -> 1 with
 //! Polyak-averaged targets; entropy coefficient tuned toward target entropy -|A|.
 
+use crate::adam::Adam;
 use crate::config::SacConfig;
 use tch::nn::{self, Module};
 use tch::{Kind, Tensor};
+
+pub use crate::replay::{Batch, ReplayBuffer};
 
 const LOG_STD_MIN: f64 = -5.0;
 const LOG_STD_MAX: f64 = 2.0;
@@ -118,80 +121,6 @@ pub struct UpdateNoise {
     policy: Vec<(Tensor, Option<Tensor>)>,
 }
 
-/// Adam (PyTorch semantics: bias-corrected moments, eps outside the square root) over a
-/// fixed, name-sorted list of variables. Written here rather than tch's optimiser so that its
-/// state can be checkpointed and a resumed run continues bit for bit.
-pub struct Adam {
-    names: Vec<String>,
-    vars: Vec<Tensor>,
-    m: Vec<Tensor>,
-    v: Vec<Tensor>,
-    t: i64,
-    lr: f64,
-}
-
-impl Adam {
-    const B1: f64 = 0.9;
-    const B2: f64 = 0.999;
-    const EPS: f64 = 1e-8;
-
-    fn new(vs: &nn::VarStore, prefix: &str, lr: f64) -> Self {
-        let mut named: Vec<(String, Tensor)> = vs.variables().into_iter().collect();
-        named.sort_by(|a, b| a.0.cmp(&b.0));
-        let m = named.iter().map(|(_, t)| t.zeros_like()).collect();
-        let v = named.iter().map(|(_, t)| t.zeros_like()).collect();
-        Adam {
-            names: named.iter().map(|(n, _)| format!("{prefix}.{n}")).collect(),
-            vars: named.into_iter().map(|(_, t)| t).collect(),
-            m,
-            v,
-            t: 0,
-            lr,
-        }
-    }
-
-    fn zero_grad(&mut self) {
-        for x in &mut self.vars {
-            x.zero_grad();
-        }
-    }
-
-    /// Zero the gradients, back-propagate `loss`, update.
-    fn backward_step(&mut self, loss: &Tensor) {
-        self.zero_grad();
-        loss.backward();
-        self.t += 1;
-        let (c1, c2) = (
-            1.0 - Self::B1.powi(self.t as i32),
-            1.0 - Self::B2.powi(self.t as i32),
-        );
-        tch::no_grad(|| {
-            for ((x, m), v) in self.vars.iter_mut().zip(&mut self.m).zip(&mut self.v) {
-                let g = x.grad();
-                if !g.defined() {
-                    continue;
-                }
-                let new_m = &*m * Self::B1 + &g * (1.0 - Self::B1);
-                let new_v = &*v * Self::B2 + g.square() * (1.0 - Self::B2);
-                m.copy_(&new_m);
-                v.copy_(&new_v);
-                let upd = (&new_m / c1) / ((&new_v / c2).sqrt() + Self::EPS) * self.lr;
-                let nx = &*x - upd;
-                x.copy_(&nx);
-            }
-        });
-    }
-
-    fn state(&self) -> Vec<(String, Tensor)> {
-        let mut out = Vec::new();
-        for (i, n) in self.names.iter().enumerate() {
-            out.push((format!("adam_m.{n}"), self.m[i].shallow_clone()));
-            out.push((format!("adam_v.{n}"), self.v[i].shallow_clone()));
-        }
-        out
-    }
-}
-
 /// One SAC learner.
 pub struct Sac {
     cfg: SacConfig,
@@ -223,20 +152,6 @@ pub struct Losses {
     pub actor_loss: f64,
     /// Entropy coefficient.
     pub alpha: f64,
-}
-
-/// A minibatch as tensors: obs [B, 6], actions [B, 1], rewards [B, 1], next obs, dones [B, 1].
-pub struct Batch {
-    /// Observations.
-    pub obs: Tensor,
-    /// Actions.
-    pub actions: Tensor,
-    /// Rewards.
-    pub rewards: Tensor,
-    /// Next observations.
-    pub next_obs: Tensor,
-    /// 1 for terminal transitions (never for truncations).
-    pub dones: Tensor,
 }
 
 impl Sac {
@@ -474,138 +389,5 @@ impl Sac {
             layer(&self.actor.fc2, Activation::Relu),
             layer(&self.actor.fc_mean, Activation::Tanh),
         ]
-    }
-}
-
-/// Per-agent replay buffer (ring), sampled with a seeded RNG.
-pub struct ReplayBuffer {
-    cap: usize,
-    obs_dim: usize,
-    len: usize,
-    head: usize,
-    obs: Vec<f32>,
-    next_obs: Vec<f32>,
-    actions: Vec<f32>,
-    rewards: Vec<f32>,
-    dones: Vec<f32>,
-}
-
-impl ReplayBuffer {
-    /// Capacity `cap` transitions.
-    pub fn new(cap: usize, obs_dim: usize) -> Self {
-        ReplayBuffer {
-            cap,
-            obs_dim,
-            len: 0,
-            head: 0,
-            obs: vec![0.0; cap * obs_dim],
-            next_obs: vec![0.0; cap * obs_dim],
-            actions: vec![0.0; cap],
-            rewards: vec![0.0; cap],
-            dones: vec![0.0; cap],
-        }
-    }
-
-    /// Stored transitions.
-    pub fn len(&self) -> usize {
-        self.len
-    }
-
-    /// True when empty.
-    pub fn is_empty(&self) -> bool {
-        self.len == 0
-    }
-
-    /// Add one transition.
-    pub fn push(&mut self, obs: &[f32], action: f32, reward: f32, next_obs: &[f32], done: bool) {
-        let d = self.obs_dim;
-        let h = self.head;
-        self.obs[h * d..(h + 1) * d].copy_from_slice(&obs[..d]);
-        self.next_obs[h * d..(h + 1) * d].copy_from_slice(&next_obs[..d]);
-        self.actions[h] = action;
-        self.rewards[h] = reward;
-        self.dones[h] = if done { 1.0 } else { 0.0 };
-        self.head = (self.head + 1) % self.cap;
-        self.len = (self.len + 1).min(self.cap);
-    }
-
-    /// Write the buffer (capacity, length, head, then the arrays as f32 LE) to `path`.
-    pub fn save(&self, path: &std::path::Path) -> std::io::Result<()> {
-        let mut out = Vec::with_capacity(24 + 4 * (self.len * (2 * self.obs_dim + 3)));
-        for v in [self.cap as u64, self.len as u64, self.head as u64] {
-            out.extend_from_slice(&v.to_le_bytes());
-        }
-        let n = self.len;
-        let d = self.obs_dim;
-        for arr in [
-            &self.obs[..n * d],
-            &self.next_obs[..n * d],
-            &self.actions[..n],
-            &self.rewards[..n],
-            &self.dones[..n],
-        ] {
-            for v in arr {
-                out.extend_from_slice(&v.to_le_bytes());
-            }
-        }
-        std::fs::write(path, out)
-    }
-
-    /// Read what [`ReplayBuffer::save`] wrote (the capacity must match).
-    pub fn load(&mut self, path: &std::path::Path) -> Result<(), String> {
-        let b = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
-        let u = |i: usize| {
-            b.get(8 * i..8 * i + 8)
-                .map(|s| u64::from_le_bytes(s.try_into().unwrap()) as usize)
-        };
-        let (cap, len, head) = (
-            u(0).ok_or("short buffer file")?,
-            u(1).ok_or("short buffer file")?,
-            u(2).ok_or("short buffer file")?,
-        );
-        let d = self.obs_dim;
-        if cap != self.cap || len > cap || b.len() != 24 + 4 * len * (2 * d + 3) {
-            return Err(format!(
-                "{}: replay buffer file does not match the config",
-                path.display()
-            ));
-        }
-        let mut vals = b[24..]
-            .chunks_exact(4)
-            .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]));
-        for arr in [
-            &mut self.obs[..len * d],
-            &mut self.next_obs[..len * d],
-            &mut self.actions[..len],
-            &mut self.rewards[..len],
-            &mut self.dones[..len],
-        ] {
-            for v in arr.iter_mut() {
-                *v = vals.next().unwrap_or(0.0);
-            }
-        }
-        self.len = len;
-        self.head = head;
-        Ok(())
-    }
-
-    /// A uniform minibatch.
-    pub fn sample(&self, n: usize, rng: &mut impl rand::Rng) -> Batch {
-        let d = self.obs_dim;
-        let idx: Vec<usize> = (0..n).map(|_| rng.gen_range(0..self.len)).collect();
-        let gather = |src: &[f32], w: usize| {
-            let mut v = Vec::with_capacity(n * w);
-            for &i in &idx {
-                v.extend_from_slice(&src[i * w..(i + 1) * w]);
-            }
-            Tensor::from_slice(&v).view([n as i64, w as i64])
-        };
-        Batch {
-            obs: gather(&self.obs, d),
-            actions: gather(&self.actions, 1),
-            rewards: gather(&self.rewards, 1),
-            next_obs: gather(&self.next_obs, d),
-            dones: gather(&self.dones, 1),
-        }
     }
 }

@@ -6,10 +6,10 @@
 //! transitions (truncations at resets bootstrap: done = 0), then every agent does
 //! `updates_per_step` SAC updates.
 
+use crate::checkpoint;
 use crate::config::{Config, DelEstimator};
 use crate::env::{farm_config, header_for, FarmEnv};
 use crate::sac::{Batch, Losses, ReplayBuffer, Sac, UpdateNoise};
-use wakesteer_sim::progress::bar;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::collections::HashMap;
@@ -22,42 +22,10 @@ use wakesteer_export::{build_blob, ActorSpec, PolicySpec, Provenance};
 use wakesteer_sim::loads::surrogate::DelSurrogate;
 use wakesteer_sim::mann::MannParams;
 use wakesteer_sim::pool::{self, BoxSpec};
+use wakesteer_sim::progress::bar;
 use wakesteer_sim::{BoxGrid, FarmModels, TurbulenceBox};
 
-/// Plot r_power, r_penalty and Delta from a metrics file, smoothed over 20 vector steps.
-pub fn plot_metrics(metrics: &Path, png: &Path) -> Result<(), String> {
-    let text = std::fs::read_to_string(metrics).map_err(|e| e.to_string())?;
-    let rows: Vec<Vec<f64>> = text
-        .lines()
-        .skip(1)
-        .map(|l| l.split(',').filter_map(|v| v.parse().ok()).collect())
-        .filter(|r: &Vec<f64>| r.len() >= 5)
-        .collect();
-    let smooth = |col: usize| -> Vec<(f64, f64)> {
-        (0..rows.len())
-            .map(|i| {
-                let lo = i.saturating_sub(19);
-                (
-                    rows[i][0],
-                    rows[lo..=i].iter().map(|r| r[col]).sum::<f64>() / (i - lo + 1) as f64,
-                )
-            })
-            .collect()
-    };
-    wakesteer_sim::plot::panels_png(
-        png,
-        "environment steps",
-        &[
-            (
-                "r_power (farm power gain over the baseline)",
-                "r_power",
-                smooth(1),
-            ),
-            ("r_penalty", "points", smooth(2)),
-            ("Delta: max-to-max DEL increase", "points", smooth(4)),
-        ],
-    )
-}
+pub use crate::metrics::plot_metrics;
 
 /// The box spec of a config.
 pub fn box_spec(cfg: &Config) -> BoxSpec {
@@ -189,90 +157,6 @@ fn torch_seed(seed: u64, vector_step: usize) -> i64 {
         & i64::MAX
 }
 
-fn save_checkpoint(
-    dir: &Path,
-    learners: &[Sac],
-    buffers: &[ReplayBuffer],
-    rng: &ChaCha8Rng,
-    global_step: usize,
-    vector_step: usize,
-) -> Result<(), String> {
-    let tmp = dir.with_extension("tmp");
-    let _ = std::fs::remove_dir_all(&tmp);
-    std::fs::create_dir_all(&tmp).map_err(|e| e.to_string())?;
-    let mut state = format!("global_step = {global_step}\nvector_step = {vector_step}\n");
-    let seed: Vec<String> = rng.get_seed().iter().map(|b| b.to_string()).collect();
-    state.push_str(&format!(
-        "rng_seed = [{}]\nrng_stream = {}\nrng_word_pos = \"{}\"\n",
-        seed.join(", "),
-        rng.get_stream(),
-        rng.get_word_pos()
-    ));
-    for (i, (l, b)) in learners.iter().zip(buffers).enumerate() {
-        let named = l.state();
-        tch::Tensor::save_multi(&named, tmp.join(format!("agent{i}.ot")))
-            .map_err(|e| e.to_string())?;
-        b.save(&tmp.join(format!("buffer{i}.bin")))
-            .map_err(|e| e.to_string())?;
-        let c = l.counters();
-        state.push_str(&format!(
-            "counters_{i} = [{}, {}, {}, {}]\n",
-            c[0], c[1], c[2], c[3]
-        ));
-    }
-    std::fs::write(tmp.join("state.toml"), state).map_err(|e| e.to_string())?;
-    // Replace the previous checkpoint only once the new one is complete.
-    let _ = std::fs::remove_dir_all(dir);
-    std::fs::rename(&tmp, dir).map_err(|e| e.to_string())
-}
-
-fn load_checkpoint(
-    dir: &Path,
-    learners: &mut [Sac],
-    buffers: &mut [ReplayBuffer],
-) -> Result<(ChaCha8Rng, usize, usize), String> {
-    let text = std::fs::read_to_string(dir.join("state.toml"))
-        .map_err(|e| format!("{}: {e}", dir.display()))?;
-    let v: toml::Value = toml::from_str(&text).map_err(|e| format!("{}: {e}", dir.display()))?;
-    let int = |k: &str| {
-        v.get(k)
-            .and_then(|x| x.as_integer())
-            .ok_or(format!("checkpoint: no {k}"))
-    };
-    let seed_vals = v
-        .get("rng_seed")
-        .and_then(|x| x.as_array())
-        .ok_or("checkpoint: no rng_seed")?;
-    let mut seed = [0u8; 32];
-    for (s, x) in seed.iter_mut().zip(seed_vals) {
-        *s = x.as_integer().unwrap_or(0) as u8;
-    }
-    let mut rng = ChaCha8Rng::from_seed(seed);
-    rng.set_stream(int("rng_stream")? as u64);
-    let pos: u128 = v
-        .get("rng_word_pos")
-        .and_then(|x| x.as_str())
-        .and_then(|s| s.parse().ok())
-        .ok_or("checkpoint: bad rng_word_pos")?;
-    rng.set_word_pos(pos);
-    for (i, (l, b)) in learners.iter_mut().zip(buffers.iter_mut()).enumerate() {
-        let saved =
-            tch::Tensor::load_multi(dir.join(format!("agent{i}.ot"))).map_err(|e| e.to_string())?;
-        let c = v
-            .get(&format!("counters_{i}"))
-            .and_then(|x| x.as_array())
-            .ok_or("checkpoint: no counters")?;
-        let c: Vec<i64> = c.iter().map(|x| x.as_integer().unwrap_or(0)).collect();
-        l.restore(&saved, [c[0], c[1], c[2], c[3]])?;
-        b.load(&dir.join(format!("buffer{i}.bin")))?;
-    }
-    Ok((
-        rng,
-        int("global_step")? as usize,
-        int("vector_step")? as usize,
-    ))
-}
-
 /// Train for `total_steps` environment steps; also returns the wall time of the vector steps
 /// after learning started (s) and how many environment steps they covered.
 pub fn train_steps(
@@ -346,7 +230,7 @@ pub fn train_steps(
         del_cols.join(",")
     );
     if resume && ckpt.join("state.toml").exists() {
-        let (r, g, v) = load_checkpoint(&ckpt, &mut learners, &mut buffers)?;
+        let (r, g, v) = checkpoint::load(&ckpt, &mut learners, &mut buffers)?;
         rng = r;
         global_step = g;
         vector_step = v;
@@ -505,7 +389,7 @@ pub fn train_steps(
             let episode = vector_step / e.reset_interval.max(1);
             if episode % cfg.train.checkpoint_every_episodes.max(1) == 0 {
                 metrics.flush().map_err(|e| e.to_string())?;
-                save_checkpoint(&ckpt, &learners, &buffers, &rng, global_step, vector_step)?;
+                checkpoint::save(&ckpt, &learners, &buffers, &rng, global_step, vector_step)?;
             }
             (envs, obs) = rebuild(&mut rng);
         }

@@ -1,0 +1,148 @@
+//! Turbines and sensors: each turbine's state and outputs (rotor-averaged wind, power,
+//! thrust, nacelle sensors), its rotor-sector sensors and yaw window, yaw commands, and the
+//! DEL estimates from those windows.
+
+use super::Farm;
+use crate::sensors::SectorInputs;
+use crate::turbine::{YawActuator, HUB_HEIGHT_M, ROTOR_DIAMETER_M};
+
+/// State and outputs of one turbine.
+#[derive(Clone, Debug)]
+pub struct TurbineState {
+    /// Position in the wind frame, m.
+    pub x_m: f64,
+    /// Position in the wind frame, m.
+    pub y_m: f64,
+    /// Yaw drive.
+    pub actuator: YawActuator,
+    /// Rotor-effective wind speed, m/s.
+    pub rotor_ws_ms: f64,
+    /// Electrical power, kW.
+    pub power_kw: f64,
+    /// Thrust coefficient (in yaw).
+    pub ct: f64,
+    /// Nacelle anemometer wind speed (rotor centre), m/s.
+    pub nacelle_ws_ms: f64,
+    /// Nacelle vane wind direction, deg.
+    pub nacelle_wd_deg: f64,
+    /// Filtered ambient lateral and vertical velocity at the rotor centre (new particles).
+    pub(crate) vy_f: f64,
+    pub(crate) vz_f: f64,
+}
+
+impl Farm {
+    /// Yaw-offset setpoints, deg (the actuators follow at the rate limit).
+    pub fn set_yaw_setpoints(&mut self, setpoints_deg: &[f64]) {
+        for (t, &s) in self.turbines.iter_mut().zip(setpoints_deg) {
+            t.actuator.command(s);
+        }
+    }
+
+    /// Put each turbine's yaw offset (and setpoint) to the given value at once, clamped to the
+    /// range (a farm that starts yawed).
+    pub fn reset_yaw_to(&mut self, deg: &[f64]) {
+        for (t, &d) in self.turbines.iter_mut().zip(deg) {
+            t.actuator.command(d);
+            t.actuator.yaw_deg = t.actuator.setpoint_deg;
+        }
+        self.update_turbines_without_sensors();
+    }
+
+    /// DEL estimate per turbine (kNm) from the surrogate on the 10-minute sector averages and
+    /// the current yaw offset: the in-the-loop load signal of the reward.
+    pub fn del_estimates(&self, surrogate: &crate::loads::surrogate::DelSurrogate) -> Vec<f64> {
+        let mut out = vec![0.0; self.turbines.len()];
+        self.del_estimates_into(surrogate, &mut out);
+        out
+    }
+
+    /// [`Farm::del_estimates`] into `out` (one per turbine), without allocating. The yaw input
+    /// is the yaw offset's mean over the same window as the sector statistics, as in the
+    /// surrogate's training data.
+    pub fn del_estimates_into(
+        &self,
+        surrogate: &crate::loads::surrogate::DelSurrogate,
+        out: &mut [f64],
+    ) {
+        for (i, o) in out.iter_mut().enumerate().take(self.turbines.len()) {
+            let x =
+                crate::loads::surrogate::features(&self.sector_inputs(i), self.window_yaw_deg(i));
+            *o = surrogate.predict(&x);
+        }
+    }
+
+    /// Mean yaw offset of turbine `i` over the sensor window, deg.
+    pub fn window_yaw_deg(&self, i: usize) -> f64 {
+        self.yaw_windows[i].mean()
+    }
+
+    /// Samples in the sensor windows (all turbines have the same).
+    pub fn sensor_window_len(&self) -> usize {
+        self.sensors.first().map_or(0, |s| s.len())
+    }
+
+    /// Empty the sector-sensor windows (start of a 10-minute analysis).
+    pub fn clear_sensors(&mut self) {
+        for s in &mut self.sensors {
+            s.clear();
+        }
+        for w in &mut self.yaw_windows {
+            w.clear();
+        }
+    }
+
+    /// Sector-sensor averages of turbine `i` over the sensor window.
+    pub fn sector_inputs(&self, i: usize) -> SectorInputs {
+        self.sensors[i].inputs()
+    }
+
+    pub(crate) fn update_turbines_without_sensors(&mut self) {
+        for i in 0..self.turbines.len() {
+            let t = &mut self.turbines[i];
+            t.power_kw = self
+                .models
+                .curves
+                .power_kw(t.rotor_ws_ms, t.actuator.yaw_deg);
+            t.ct = self.models.curves.ct(t.rotor_ws_ms, t.actuator.yaw_deg);
+        }
+    }
+
+    pub(crate) fn update_turbines(&mut self) {
+        let radius = 0.5 * ROTOR_DIAMETER_M;
+        for i in 0..self.turbines.len() {
+            let (x, y) = (self.turbines[i].x_m, self.turbines[i].y_m);
+            let mut ws = 0.0;
+            let mut centre = self.cfg.ws_ms;
+            for &(py, pz, w) in self.models.rotor.points() {
+                let (u, _) = self.waked_u(i, x, y + py * radius, HUB_HEIGHT_M + pz * radius);
+                ws += w * u;
+                if py == 0.0 && pz == 0.0 {
+                    centre = u;
+                }
+            }
+            let mut sensor_u = [0.0f32; 60];
+            for (k, &(py, pz)) in self.sensor_pts.iter().enumerate() {
+                sensor_u[k] = self
+                    .waked_u(i, x, y + py * radius, HUB_HEIGHT_M + pz * radius)
+                    .0 as f32;
+            }
+            self.sensors[i].push(&sensor_u);
+            let yaw_now = self.turbines[i].actuator.yaw_deg;
+            self.yaw_windows[i].push(yaw_now);
+            let [_, v, w] = self.ambient(x, y, HUB_HEIGHT_M);
+            let alpha = self.filter_alpha();
+            let t = &mut self.turbines[i];
+            t.vy_f += alpha * (v - t.vy_f);
+            t.vz_f += alpha * (w - t.vz_f);
+            t.rotor_ws_ms = ws.max(0.0);
+            t.power_kw = self
+                .models
+                .curves
+                .power_kw(t.rotor_ws_ms, t.actuator.yaw_deg);
+            t.ct = self.models.curves.ct(t.rotor_ws_ms, t.actuator.yaw_deg);
+            t.nacelle_ws_ms = centre;
+            // Meteorological direction: flow toward +y (left) means wind from the right.
+            t.nacelle_wd_deg = (self.cfg.wd_deg - v.atan2(centre).to_degrees()).rem_euclid(360.0);
+        }
+    }
+}

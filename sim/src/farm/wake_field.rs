@@ -1,0 +1,207 @@
+//! Particles and wake evaluation: the wake particles each rotor releases and how they move
+//! (filtered ambient turbulence plus the deflection model's self-induced motion), and the
+//! flow at a point (ambient turbulence, the superposed deficits of the other rotors' wakes,
+//! wake-added turbulence).
+
+use super::Farm;
+use crate::turbine::{HUB_HEIGHT_M, ROTOR_DIAMETER_M};
+use crate::wake::ParticleMotionInput;
+
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Particle {
+    pub(crate) x: f64,
+    pub(crate) y: f64,
+    pub(crate) z: f64,
+    pub(crate) vy_f: f64,
+    pub(crate) vz_f: f64,
+    pub(crate) yaw_rad: f64,
+    /// cos(yaw at release): projects the deficit onto the flow direction.
+    pub(crate) cos_yaw: f64,
+    pub(crate) ct: f64,
+    pub(crate) u_emit: f64,
+}
+
+impl Farm {
+    #[inline]
+    pub(crate) fn box_coords(&self, x: f64, y: f64, z: f64) -> (f64, f64, f64) {
+        self.box_coords_at(x, y, z, 0.0)
+    }
+
+    #[inline]
+    pub(crate) fn box_coords_at(&self, x: f64, y: f64, z: f64, tau_s: f64) -> (f64, f64, f64) {
+        let g = self.turb.grid();
+        let x = x - self.cfg.ws_ms * tau_s;
+        // Box x moves with the flow; the row sits on the box's lateral centre line; box z is
+        // height above ground (as DYNAMIKS samples a box: same region, same realisation).
+        (x - self.cfg.ws_ms * self.t_s, y + 0.5 * g.ly(), z)
+    }
+
+    /// Ambient (no wakes) velocity at a point, m/s.
+    pub fn ambient(&self, x: f64, y: f64, z: f64) -> [f64; 3] {
+        let (bx, by, bz) = self.box_coords(x, y, z);
+        let [u, v, w] = self.turb.sample_uvw(bx, by, bz);
+        [self.cfg.ws_ms + u, v, w]
+    }
+
+    /// Wake deficit of turbine `j`'s wake at a point: (deficit m/s, deficit fraction,
+    /// radial derivative per R, emitting wind speed).
+    pub(crate) fn wake_at(&self, j: usize, x: f64, y: f64, z: f64) -> Option<(f64, f64, f64, f64)> {
+        let t = &self.turbines[j];
+        if x <= t.x_m {
+            return None;
+        }
+        let ring = &self.rings[j];
+        // Particles: front = oldest = farthest downstream; the rotor itself closes the ring.
+        let rotor = Particle {
+            x: t.x_m,
+            y: t.y_m,
+            z: HUB_HEIGHT_M,
+            vy_f: 0.0,
+            vz_f: 0.0,
+            yaw_rad: t.actuator.yaw_deg.to_radians(),
+            cos_yaw: t.actuator.yaw_deg.to_radians().cos(),
+            ct: t.ct,
+            u_emit: t.rotor_ws_ms,
+        };
+        let n = ring.len();
+        let get = |k: usize| if k < n { ring[k] } else { rotor };
+        if n == 0 || x > ring[0].x {
+            return None;
+        }
+        // First index whose x is < x (x decreases along the ring).
+        let k = ring.partition_point(|p| p.x >= x);
+        let (a, b) = (get(k - 1), get(k));
+        let span = a.x - b.x;
+        let s = if span > 0.0 { (x - b.x) / span } else { 0.0 };
+        let yc = b.y + s * (a.y - b.y);
+        let zc = b.z + s * (a.z - b.z);
+        let radius = 0.5 * ROTOR_DIAMETER_M;
+        let r_r = ((y - yc).powi(2) + (z - zc).powi(2)).sqrt() / radius;
+        let eval = |p: &Particle| {
+            let (d, dd) = self.models.deficit.deficit((x - t.x_m) / radius, p.ct, r_r);
+            let proj = p.cos_yaw;
+            (d * proj, dd * proj, p.u_emit)
+        };
+        let (da, dda, ua) = eval(&a);
+        let (db, ddb, ub) = eval(&b);
+        let frac = db + s * (da - db);
+        let dfrac = ddb + s * (dda - ddb);
+        let u_emit = ub + s * (ua - ub);
+        Some((frac * u_emit, frac, dfrac, u_emit))
+    }
+
+    /// Streamwise wind at a point including all wakes except `own` (and added turbulence), m/s.
+    pub(crate) fn waked_u(&self, own: usize, x: f64, y: f64, z: f64) -> (f64, f64) {
+        self.waked_u_at(own, x, y, z, 0.0)
+    }
+
+    /// As `waked_u`, with the frozen turbulence advanced by `tau_s` (wakes as they are now):
+    /// sub-step sampling for the rotating-blade load model.
+    pub(crate) fn waked_u_at(&self, own: usize, x: f64, y: f64, z: f64, tau_s: f64) -> (f64, f64) {
+        let (bx, by, bz) = self.box_coords_at(x, y, z, tau_s);
+        let u_amb = self.cfg.ws_ms + self.turb.sample(0, bx, by, bz);
+        let mut acc = 0.0;
+        let mut added = 0.0;
+        for j in 0..self.turbines.len() {
+            if j == own {
+                continue;
+            }
+            if let Some((d_ms, frac, dfrac, _u_emit)) = self.wake_at(j, x, y, z) {
+                acc = self.models.superposition.add(acc, d_ms);
+                if let Some(model) = self.models.added.as_ref() {
+                    let sigma = model.sigma_ms(frac, dfrac);
+                    let off = 37.0 * j as f64;
+                    let xi =
+                        self.models.small_scale.sample(0, bx + off, by + off, bz) / self.small_std;
+                    added += sigma * xi;
+                }
+            }
+        }
+        (u_amb - self.models.superposition.finish(acc) + added, u_amb)
+    }
+
+    /// Inflow (u, v, w) at a point on turbine `i`'s rotor plane, offsets in m from the hub:
+    /// ambient turbulence, wakes of the other turbines and wake-added turbulence.
+    pub fn inflow_at(&self, i: usize, dy_m: f64, dz_m: f64) -> [f64; 3] {
+        self.inflow_at_time(i, dy_m, dz_m, 0.0)
+    }
+
+    /// [`Farm::inflow_at`] `tau_s` seconds after the current time (turbulence advected,
+    /// wakes frozen; `0 <= tau_s < dt_s` for sub-step sampling).
+    pub fn inflow_at_time(&self, i: usize, dy_m: f64, dz_m: f64, tau_s: f64) -> [f64; 3] {
+        let t = &self.turbines[i];
+        let (x, y, z) = (t.x_m, t.y_m + dy_m, HUB_HEIGHT_M + dz_m);
+        let (u, _) = self.waked_u_at(i, x, y, z, tau_s);
+        let (bx, by, bz) = self.box_coords_at(x, y, z, tau_s);
+        let [_, v, w] = self.turb.sample_uvw(bx, by, bz);
+        [u, v, w]
+    }
+
+    pub(crate) fn filter_alpha(&self) -> f64 {
+        let fc = self.cfg.ws_ms / (self.cfg.cutoff_d * ROTOR_DIAMETER_M);
+        1.0 - (-2.0 * std::f64::consts::PI * fc * self.cfg.dt_s).exp()
+    }
+
+    pub(crate) fn move_particles(&mut self) {
+        let dt = self.cfg.dt_s;
+        let alpha = self.filter_alpha();
+        let radius = 0.5 * ROTOR_DIAMETER_M;
+        let x_last = self
+            .turbines
+            .iter()
+            .map(|t| t.x_m)
+            .fold(f64::NEG_INFINITY, f64::max);
+        for j in 0..self.rings.len() {
+            let x_emit = self.turbines[j].x_m;
+            // A wake is tracked only as far as it can reach a rotor (plus 2 D), so the last
+            // turbine's wake costs almost nothing.
+            let max_dist = (x_last - x_emit) + 2.0 * ROTOR_DIAMETER_M;
+            let mut ring = std::mem::take(&mut self.rings[j]);
+            for p in ring.iter_mut() {
+                let [_, v, w] = self.ambient(p.x, p.y, p.z);
+                p.vy_f += alpha * (v - p.vy_f);
+                p.vz_f += alpha * (w - p.vz_f);
+                let dist = p.x - x_emit;
+                let d_max = self.models.deficit.max_deficit(dist / radius, p.ct);
+                let input = ParticleMotionInput {
+                    max_deficit_ms: d_max * p.u_emit,
+                    yaw_release_rad: p.yaw_rad,
+                    ct: p.ct,
+                    downstream_m: dist,
+                    diameter_m: ROTOR_DIAMETER_M,
+                    transport_ms: self.cfg.ws_ms,
+                };
+                let si = self.models.deflection.self_induced(&input);
+                p.x += (self.cfg.ws_ms + si[0]) * dt;
+                p.y += (p.vy_f + si[1]) * dt;
+                p.z += (p.vz_f + si[2]) * dt;
+            }
+            while ring.front().is_some_and(|p| p.x - x_emit > max_dist) {
+                ring.pop_front();
+            }
+            let t = &self.turbines[j];
+            let release = ring
+                .back()
+                .is_none_or(|p| p.x - x_emit >= self.cfg.particle_spacing_d * ROTOR_DIAMETER_M);
+            if release {
+                ring.push_back(Particle {
+                    x: x_emit,
+                    y: t.y_m,
+                    z: HUB_HEIGHT_M,
+                    vy_f: t.vy_f,
+                    vz_f: t.vz_f,
+                    yaw_rad: t.actuator.yaw_deg.to_radians(),
+                    cos_yaw: t.actuator.yaw_deg.to_radians().cos(),
+                    ct: t.ct,
+                    u_emit: t.rotor_ws_ms,
+                });
+            }
+            self.rings[j] = ring;
+        }
+    }
+
+    /// Number of live wake particles per turbine.
+    pub fn particle_counts(&self) -> Vec<usize> {
+        self.rings.iter().map(|r| r.len()).collect()
+    }
+}

@@ -1,0 +1,39 @@
+//! The training curves of a run: `metrics.csv` (one row per vector step) drawn as
+//! `training.png`.
+
+use std::path::Path;
+
+/// Plot r_power, r_penalty and Delta from a metrics file, smoothed over 20 vector steps.
+pub fn plot_metrics(metrics: &Path, png: &Path) -> Result<(), String> {
+    let text = std::fs::read_to_string(metrics).map_err(|e| e.to_string())?;
+    let rows: Vec<Vec<f64>> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').filter_map(|v| v.parse().ok()).collect())
+        .filter(|r: &Vec<f64>| r.len() >= 5)
+        .collect();
+    let smooth = |col: usize| -> Vec<(f64, f64)> {
+        (0..rows.len())
+            .map(|i| {
+                let lo = i.saturating_sub(19);
+                (
+                    rows[i][0],
+                    rows[lo..=i].iter().map(|r| r[col]).sum::<f64>() / (i - lo + 1) as f64,
+                )
+            })
+            .collect()
+    };
+    wakesteer_sim::plot::panels_png(
+        png,
+        "environment steps",
+        &[
+            (
+                "r_power (farm power gain over the baseline)",
+                "r_power",
+                smooth(1),
+            ),
+            ("r_penalty", "points", smooth(2)),
+            ("Delta: max-to-max DEL increase", "points", smooth(4)),
+        ],
+    )
+}

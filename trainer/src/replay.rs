@@ -1,0 +1,151 @@
+//! The per-agent replay buffer (a ring of transitions, raw f32) and its minibatches, sampled
+//! with a seeded RNG; saved and loaded raw for checkpoints.
+
+use tch::Tensor;
+
+/// A minibatch as tensors: obs [B, 6], actions [B, 1], rewards [B, 1], next obs, dones [B, 1].
+pub struct Batch {
+    /// Observations.
+    pub obs: Tensor,
+    /// Actions.
+    pub actions: Tensor,
+    /// Rewards.
+    pub rewards: Tensor,
+    /// Next observations.
+    pub next_obs: Tensor,
+    /// 1 for terminal transitions (never for truncations).
+    pub dones: Tensor,
+}
+
+/// Per-agent replay buffer (ring), sampled with a seeded RNG.
+pub struct ReplayBuffer {
+    cap: usize,
+    obs_dim: usize,
+    len: usize,
+    head: usize,
+    obs: Vec<f32>,
+    next_obs: Vec<f32>,
+    actions: Vec<f32>,
+    rewards: Vec<f32>,
+    dones: Vec<f32>,
+}
+
+impl ReplayBuffer {
+    /// Capacity `cap` transitions.
+    pub fn new(cap: usize, obs_dim: usize) -> Self {
+        ReplayBuffer {
+            cap,
+            obs_dim,
+            len: 0,
+            head: 0,
+            obs: vec![0.0; cap * obs_dim],
+            next_obs: vec![0.0; cap * obs_dim],
+            actions: vec![0.0; cap],
+            rewards: vec![0.0; cap],
+            dones: vec![0.0; cap],
+        }
+    }
+
+    /// Stored transitions.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// True when empty.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// Add one transition.
+    pub fn push(&mut self, obs: &[f32], action: f32, reward: f32, next_obs: &[f32], done: bool) {
+        let d = self.obs_dim;
+        let h = self.head;
+        self.obs[h * d..(h + 1) * d].copy_from_slice(&obs[..d]);
+        self.next_obs[h * d..(h + 1) * d].copy_from_slice(&next_obs[..d]);
+        self.actions[h] = action;
+        self.rewards[h] = reward;
+        self.dones[h] = if done { 1.0 } else { 0.0 };
+        self.head = (self.head + 1) % self.cap;
+        self.len = (self.len + 1).min(self.cap);
+    }
+
+    /// Write the buffer (capacity, length, head, then the arrays as f32 LE) to `path`.
+    pub fn save(&self, path: &std::path::Path) -> std::io::Result<()> {
+        let mut out = Vec::with_capacity(24 + 4 * (self.len * (2 * self.obs_dim + 3)));
+        for v in [self.cap as u64, self.len as u64, self.head as u64] {
+            out.extend_from_slice(&v.to_le_bytes());
+        }
+        let n = self.len;
+        let d = self.obs_dim;
+        for arr in [
+            &self.obs[..n * d],
+            &self.next_obs[..n * d],
+            &self.actions[..n],
+            &self.rewards[..n],
+            &self.dones[..n],
+        ] {
+            for v in arr {
+                out.extend_from_slice(&v.to_le_bytes());
+            }
+        }
+        std::fs::write(path, out)
+    }
+
+    /// Read what [`ReplayBuffer::save`] wrote (the capacity must match).
+    pub fn load(&mut self, path: &std::path::Path) -> Result<(), String> {
+        let b = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let u = |i: usize| {
+            b.get(8 * i..8 * i + 8)
+                .map(|s| u64::from_le_bytes(s.try_into().unwrap()) as usize)
+        };
+        let (cap, len, head) = (
+            u(0).ok_or("short buffer file")?,
+            u(1).ok_or("short buffer file")?,
+            u(2).ok_or("short buffer file")?,
+        );
+        let d = self.obs_dim;
+        if cap != self.cap || len > cap || b.len() != 24 + 4 * len * (2 * d + 3) {
+            return Err(format!(
+                "{}: replay buffer file does not match the config",
+                path.display()
+            ));
+        }
+        let mut vals = b[24..]
+            .chunks_exact(4)
+            .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]));
+        for arr in [
+            &mut self.obs[..len * d],
+            &mut self.next_obs[..len * d],
+            &mut self.actions[..len],
+            &mut self.rewards[..len],
+            &mut self.dones[..len],
+        ] {
+            for v in arr.iter_mut() {
+                *v = vals.next().unwrap_or(0.0);
+            }
+        }
+        self.len = len;
+        self.head = head;
+        Ok(())
+    }
+
+    /// A uniform minibatch.
+    pub fn sample(&self, n: usize, rng: &mut impl rand::Rng) -> Batch {
+        let d = self.obs_dim;
+        let idx: Vec<usize> = (0..n).map(|_| rng.gen_range(0..self.len)).collect();
+        let gather = |src: &[f32], w: usize| {
+            let mut v = Vec::with_capacity(n * w);
+            for &i in &idx {
+                v.extend_from_slice(&src[i * w..(i + 1) * w]);
+            }
+            Tensor::from_slice(&v).view([n as i64, w as i64])
+        };
+        Batch {
+            obs: gather(&self.obs, d),
+            actions: gather(&self.actions, 1),
+            rewards: gather(&self.rewards, 1),
+            next_obs: gather(&self.next_obs, d),
+            dones: gather(&self.dones, 1),
+        }
+    }
+}

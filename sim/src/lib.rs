@@ -17,6 +17,7 @@ pub mod parallel;
 pub mod plot;
 pub mod pool;
 pub mod progress;
+pub mod run;
 pub mod sensors;
 pub mod turbine;
 pub mod turbulence_box;

@@ -2,7 +2,6 @@
 
 use clap::{Parser, Subcommand};
 
-use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
@@ -347,129 +346,44 @@ fn run(cli: Cli) -> Result<(), String> {
                 farm.reset_yaw_to(&yaw);
             }
             farm.set_yaw_setpoints(&yaw);
-            let n = yaw.len();
             let mut w = std::io::BufWriter::new(
                 std::fs::File::create(&out).map_err(|e| format!("{}: {e}", out.display()))?,
             );
-            let mut header = vec!["t_s".to_string()];
-            let mut cols = vec![
-                "power_kw",
-                "yaw_deg",
-                "rotor_ws",
-                "ct",
-                "nacelle_ws",
-                "nacelle_wd",
-            ];
-            if surrogate.is_some() {
-                cols.push("del_est");
-            }
-            if loads {
-                cols.push("del_rainflow");
-            }
-            for col in cols {
-                header.extend((0..n).map(|i| format!("{col}_{i}")));
-            }
-            let mut flap: Vec<wakesteer_sim::loads::FlapLoads> = if loads {
-                (0..n)
-                    .map(|i| wakesteer_sim::loads::FlapLoads::new(i, 10))
-                    .collect()
-            } else {
-                vec![]
-            };
-            // The 10-minute sliding-window rainflow DEL (columns `del_rainflow_<i>`, empty
-            // before 600 s): the same moment model, kept in windows.
-            let mut farm_loads = loads.then(|| wakesteer_sim::loads::FarmLoads::new(n, 600.0, dt));
-            let mut rf = vec![0.0; n];
-            let mut del_sum = vec![0.0; n];
-            let mut del_count = 0usize;
-            writeln!(w, "{}", header.join(",")).map_err(|e| e.to_string())?;
             let steps = (duration / dt).round() as u64;
             let pb = bar(steps, "simulating");
-            let mut series: Vec<(f64, Vec<f64>, Vec<f64>)> = Vec::new();
-            for _ in 0..steps {
-                farm.step();
-                let ts = farm.turbines();
-                let mut row = vec![format!("{:.3}", farm.time_s())];
-                row.extend(ts.iter().map(|t| format!("{:.3}", t.power_kw)));
-                row.extend(ts.iter().map(|t| format!("{:.4}", t.actuator.yaw_deg)));
-                row.extend(ts.iter().map(|t| format!("{:.4}", t.rotor_ws_ms)));
-                row.extend(ts.iter().map(|t| format!("{:.4}", t.ct)));
-                row.extend(ts.iter().map(|t| format!("{:.4}", t.nacelle_ws_ms)));
-                row.extend(ts.iter().map(|t| format!("{:.3}", t.nacelle_wd_deg)));
-                if let Some(s) = &surrogate {
-                    let d = farm.del_estimates(s);
-                    row.extend(d.iter().map(|v| format!("{v:.2}")));
-                    if farm.time_s() >= 600.0 {
-                        del_sum.iter_mut().zip(&d).for_each(|(a, b)| *a += b);
-                        del_count += 1;
-                    }
-                }
-                for f in flap.iter_mut() {
-                    f.record(&farm);
-                }
-                if let Some(fl) = farm_loads.as_mut() {
-                    fl.record(&farm);
-                    if farm.time_s() >= 600.0 - 1e-9 {
-                        fl.dels_into(&mut rf);
-                        row.extend(rf.iter().map(|v| format!("{v:.2}")));
-                    } else {
-                        row.extend(std::iter::repeat_n(String::new(), n));
-                    }
-                }
-                writeln!(w, "{}", row.join(",")).map_err(|e| e.to_string())?;
-                series.push((
-                    farm.time_s(),
-                    ts.iter().map(|t| t.power_kw).collect(),
-                    ts.iter().map(|t| t.actuator.yaw_deg).collect(),
-                ));
-                pb.inc(1);
-            }
+            let outputs = wakesteer_sim::run::RunOutputs {
+                surrogate: surrogate.as_ref(),
+                loads,
+            };
+            let summary =
+                wakesteer_sim::run::run_farm(&mut farm, steps, &outputs, &mut w, || pb.inc(1))
+                    .map_err(|e| format!("{}: {e}", out.display()))?;
             pb.finish_and_clear();
-            w.flush().map_err(|e| e.to_string())?;
-            let means: Vec<String> = (0..n)
-                .map(|i| {
-                    format!(
-                        "{:.1}",
-                        series.iter().map(|s| s.1[i]).sum::<f64>() / series.len() as f64
-                    )
-                })
-                .collect();
+            let list = |v: &[f64]| {
+                v.iter()
+                    .map(|x| format!("{x:.1}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            };
             println!(
                 "wrote {} ({} steps); mean power per turbine [kW]: {}",
                 out.display(),
                 steps,
-                means.join(", ")
+                list(&summary.mean_power_kw)
             );
-            if del_count > 0 {
-                let d: Vec<String> = del_sum
-                    .iter()
-                    .map(|s| format!("{:.1}", s / del_count as f64))
-                    .collect();
+            if let Some(d) = &summary.mean_del_estimate_knm {
                 println!(
                     "mean surrogate DEL estimate from t = 600 s [kNm]: {}",
-                    d.join(", ")
+                    list(d)
                 );
             }
-            if loads {
-                use wakesteer_sim::loads::{damage_equivalent_load, N_REF_10MIN, WOHLER_M_BLADE};
-                let d: Vec<String> = flap
-                    .iter()
-                    .map(|f| {
-                        let k = f
-                            .series_knm
-                            .len()
-                            .saturating_sub((600.0 * f.rate_hz(dt)) as usize);
-                        format!(
-                            "{:.1}",
-                            damage_equivalent_load(&f.series_knm[k..], WOHLER_M_BLADE, N_REF_10MIN)
-                        )
-                    })
-                    .collect();
+            if let Some(d) = &summary.del_rainflow_last_600s_knm {
                 println!(
                     "rainflow DEL of the blade-root flapwise moment, last 600 s [kNm]: {}",
-                    d.join(", ")
+                    list(d)
                 );
             }
+            let series = summary.series;
             if let Some(p) = plot {
                 wakesteer_sim::plot::power_yaw_png(&p, &series)
                     .map_err(|e| format!("plot: {e}"))?;

@@ -3,7 +3,8 @@
 //! Subcommands: `train`, `eval` (through the runtime), `reproduce` (the paper's study), `export` (a trained run or synthetic actors),
 //! `inspect` (validate a blob with the runtime's parser and summarise it), `scada-trace`
 //! (a synthetic SCADA trace with faults, for replaying a policy on the firmware), and
-//! `surrogate fit` (the DEL surrogate, tch).
+//! `surrogate fit` (the DEL surrogate, tch). Each subcommand is an `Args` struct with a
+//! `run()`; the work is in the library (`wakesteer_trainer`).
 
 use wakesteer_trainer::config::{Config, DelEstimator, DeltaMax};
 use wakesteer_trainer::{bench, eval, surrogate, train};
@@ -27,230 +28,272 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Train I-SAC agents (one per turbine) in the simulated farm.
-    Train {
-        /// TOML config (configs/paper.toml, configs/quick.toml).
-        #[arg(long)]
-        config: PathBuf,
-        /// DEL-increase limit in percent points, or "none" (overrides the config).
-        #[arg(long)]
-        delta_max: Option<DeltaMax>,
-        /// Seed (overrides the config).
-        #[arg(long)]
-        seed: Option<u64>,
-        /// Run folder (default runs/<config name>-s<seed>).
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// Continue the run in --out from its last checkpoint (after a kill).
-        #[arg(long)]
-        resume: bool,
-    },
+    Train(TrainArgs),
     /// Evaluate a trained run through the runtime against the greedy baseline on an unseen box.
-    Eval {
-        /// Run folder (default: the latest in runs/).
-        #[arg(long)]
-        run: Option<PathBuf>,
-        /// A wakesteer box file to evaluate on.
-        #[arg(long = "box")]
-        box_file: Option<PathBuf>,
-        /// Seed of a generated evaluation box (default 1000: outside the training pool).
-        #[arg(long, default_value_t = 1000)]
-        box_seed: u64,
-        /// Simulated time, s.
-        #[arg(long, default_value_t = 3000.0)]
-        duration: f64,
-        /// Start of the analysis region, s.
-        #[arg(long, default_value_t = 1000.0)]
-        analysis_from: f64,
-    },
+    Eval(EvalArgs),
     /// The paper's study: one run per (Delta_max, seed), each evaluated on the same unseen box,
     /// the static-yaw reference, and <out>/report.md. Resumable: finished runs are skipped,
     /// killed ones resume from their checkpoint.
-    Reproduce {
-        /// Base TOML config.
-        #[arg(long, default_value = "configs/paper.toml")]
-        config: PathBuf,
-        /// Delta_max values, pp or "none", comma-separated.
-        #[arg(long, default_value = "10,20,30,none")]
-        delta_max: String,
-        /// Seeds: "1-6", "1,3,5" or "1-3,7".
-        #[arg(long, default_value = "1-3")]
-        seeds: String,
-        /// Study folder.
-        #[arg(long, default_value = "reports/paper")]
-        out: PathBuf,
-        /// Runs at a time (child processes); the threads are divided between them.
-        #[arg(long, default_value_t = 1)]
-        jobs: usize,
-        /// Worker threads in all (per task with --task).
-        #[arg(long, default_value_t = 2)]
-        threads: usize,
-        /// Length scale: total steps, reset interval, learning start and box pool times this
-        /// (0.1: a quick look; the report says which scale it was made at).
-        #[arg(long, default_value_t = 1.0)]
-        scale: f64,
-        /// Only gather the finished runs (here or copied from a cluster) into the report.
-        #[arg(long)]
-        report_only: bool,
-        /// Write a Slurm job-array script for the study to this path, and stop.
-        #[arg(long)]
-        slurm: Option<PathBuf>,
-        /// Run one task of the study in --out (what the child processes and Slurm tasks run).
-        #[arg(long)]
-        task: Option<String>,
-        /// Skip the static-yaw reference search.
-        #[arg(long)]
-        no_static: bool,
-    },
+    Reproduce(ReproduceArgs),
     /// Draw a run's training curves (metrics.csv -> training.png).
-    Plot {
-        /// Run folder (default: the latest in runs/).
-        #[arg(long)]
-        run: Option<PathBuf>,
-    },
+    Plot(PlotArgs),
     /// Training throughput with updates for a config (paper: 3 agents x 15 envs) and the
     /// projected wall time of its full run.
-    Bench {
-        /// TOML config.
-        #[arg(long, default_value = "configs/paper.toml")]
-        config: PathBuf,
-        /// Environment steps timed after learning starts.
-        #[arg(long, default_value_t = 3000)]
-        steps: usize,
-        /// Environment steps timed per DEL estimator (single environment, no updates).
-        #[arg(long, default_value_t = 200)]
-        env_steps: usize,
-        /// Skip the training throughput with the rainflow estimator.
-        #[arg(long)]
-        no_rainflow_training: bool,
-        /// Print only the training throughput (environment steps/s) and stop: what the
-        /// native-kernel comparison runs in a child process.
-        #[arg(long, hide = true)]
-        training_only: bool,
-    },
+    Bench(BenchArgs),
     /// Write a policy blob for the runtime.
-    Export {
-        /// Seeded random actors of the paper's size (6-256-256-1) instead of a trained run.
-        #[arg(long)]
-        synthetic: bool,
-        /// Run folder to export (default: the latest in runs/).
-        #[arg(long)]
-        run: Option<PathBuf>,
-        /// Seed of the synthetic weights.
-        #[arg(long, default_value_t = 1)]
-        seed: u64,
-        /// Output file.
-        #[arg(long, default_value = "policy.bin")]
-        out: PathBuf,
-    },
+    Export(ExportArgs),
     /// Validate a policy blob and print its summary (non-zero exit if it is rejected).
-    Inspect {
-        /// The blob.
-        file: PathBuf,
-    },
+    Inspect(InspectArgs),
     /// The sector-averaged DEL surrogate.
     Surrogate {
         #[command(subcommand)]
         command: SurrogateCommand,
     },
     /// Write a synthetic SCADA trace (with NaN, spikes and 359->1 deg wraps).
-    ScadaTrace {
-        /// Seed.
-        #[arg(long, default_value_t = 7)]
-        seed: u64,
-        /// Samples (control intervals).
-        #[arg(long, default_value_t = 2400)]
-        samples: usize,
-        /// Turbines (yaw columns).
-        #[arg(long, default_value_t = 3)]
-        turbines: usize,
-        /// Output file.
-        #[arg(long, default_value = "trace.bin")]
-        out: PathBuf,
-    },
+    ScadaTrace(ScadaTraceArgs),
+}
+
+/// Train I-SAC agents (one per turbine) in the simulated farm.
+#[derive(clap::Args)]
+struct TrainArgs {
+    /// TOML config (configs/paper.toml, configs/quick.toml).
+    #[arg(long)]
+    config: PathBuf,
+    /// DEL-increase limit in percent points, or "none" (overrides the config).
+    #[arg(long)]
+    delta_max: Option<DeltaMax>,
+    /// Seed (overrides the config).
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Run folder (default runs/<config name>-s<seed>).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Continue the run in --out from its last checkpoint (after a kill).
+    #[arg(long)]
+    resume: bool,
+}
+
+/// Evaluate a trained run through the runtime against the greedy baseline on an unseen box.
+#[derive(clap::Args)]
+struct EvalArgs {
+    /// Run folder (default: the latest in runs/).
+    #[arg(long)]
+    run: Option<PathBuf>,
+    /// A wakesteer box file to evaluate on.
+    #[arg(long = "box")]
+    box_file: Option<PathBuf>,
+    /// Seed of a generated evaluation box (default 1000: outside the training pool).
+    #[arg(long, default_value_t = 1000)]
+    box_seed: u64,
+    /// Simulated time, s.
+    #[arg(long, default_value_t = 3000.0)]
+    duration: f64,
+    /// Start of the analysis region, s.
+    #[arg(long, default_value_t = 1000.0)]
+    analysis_from: f64,
+}
+
+/// The paper's study: one run per (Delta_max, seed), each evaluated on the same unseen box,
+/// the static-yaw reference, and <out>/report.md. Resumable: finished runs are skipped,
+/// killed ones resume from their checkpoint.
+#[derive(clap::Args)]
+struct ReproduceArgs {
+    /// Base TOML config.
+    #[arg(long, default_value = "configs/paper.toml")]
+    config: PathBuf,
+    /// Delta_max values, pp or "none", comma-separated.
+    #[arg(long, default_value = "10,20,30,none")]
+    delta_max: String,
+    /// Seeds: "1-6", "1,3,5" or "1-3,7".
+    #[arg(long, default_value = "1-3")]
+    seeds: String,
+    /// Study folder.
+    #[arg(long, default_value = "reports/paper")]
+    out: PathBuf,
+    /// Runs at a time (child processes); the threads are divided between them.
+    #[arg(long, default_value_t = 1)]
+    jobs: usize,
+    /// Worker threads in all (per task with --task).
+    #[arg(long, default_value_t = 2)]
+    threads: usize,
+    /// Length scale: total steps, reset interval, learning start and box pool times this
+    /// (0.1: a quick look; the report says which scale it was made at).
+    #[arg(long, default_value_t = 1.0)]
+    scale: f64,
+    /// Only gather the finished runs (here or copied from a cluster) into the report.
+    #[arg(long)]
+    report_only: bool,
+    /// Write a Slurm job-array script for the study to this path, and stop.
+    #[arg(long)]
+    slurm: Option<PathBuf>,
+    /// Run one task of the study in --out (what the child processes and Slurm tasks run).
+    #[arg(long)]
+    task: Option<String>,
+    /// Skip the static-yaw reference search.
+    #[arg(long)]
+    no_static: bool,
+}
+
+/// Draw a run's training curves (metrics.csv -> training.png).
+#[derive(clap::Args)]
+struct PlotArgs {
+    /// Run folder (default: the latest in runs/).
+    #[arg(long)]
+    run: Option<PathBuf>,
+}
+
+/// Training throughput with updates for a config (paper: 3 agents x 15 envs) and the
+/// projected wall time of its full run.
+#[derive(clap::Args)]
+struct BenchArgs {
+    /// TOML config.
+    #[arg(long, default_value = "configs/paper.toml")]
+    config: PathBuf,
+    /// Environment steps timed after learning starts.
+    #[arg(long, default_value_t = 3000)]
+    steps: usize,
+    /// Environment steps timed per DEL estimator (single environment, no updates).
+    #[arg(long, default_value_t = 200)]
+    env_steps: usize,
+    /// Skip the training throughput with the rainflow estimator.
+    #[arg(long)]
+    no_rainflow_training: bool,
+    /// Print only the training throughput (environment steps/s) and stop: what the
+    /// native-kernel comparison runs in a child process.
+    #[arg(long, hide = true)]
+    training_only: bool,
+}
+
+/// Write a policy blob for the runtime.
+#[derive(clap::Args)]
+struct ExportArgs {
+    /// Seeded random actors of the paper's size (6-256-256-1) instead of a trained run.
+    #[arg(long)]
+    synthetic: bool,
+    /// Run folder to export (default: the latest in runs/).
+    #[arg(long)]
+    run: Option<PathBuf>,
+    /// Seed of the synthetic weights.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Output file.
+    #[arg(long, default_value = "policy.bin")]
+    out: PathBuf,
+}
+
+/// Validate a policy blob and print its summary (non-zero exit if it is rejected).
+#[derive(clap::Args)]
+struct InspectArgs {
+    /// The blob.
+    file: PathBuf,
+}
+
+/// Write a synthetic SCADA trace (with NaN, spikes and 359->1 deg wraps).
+#[derive(clap::Args)]
+struct ScadaTraceArgs {
+    /// Seed.
+    #[arg(long, default_value_t = 7)]
+    seed: u64,
+    /// Samples (control intervals).
+    #[arg(long, default_value_t = 2400)]
+    samples: usize,
+    /// Turbines (yaw columns).
+    #[arg(long, default_value_t = 3)]
+    turbines: usize,
+    /// Output file.
+    #[arg(long, default_value = "trace.bin")]
+    out: PathBuf,
 }
 
 #[derive(Subcommand)]
 enum SurrogateCommand {
     /// Fit the three-layer network on `sim loads-dataset` output and export it.
-    Fit {
-        /// Load cases CSV.
-        #[arg(long, default_value = "loads.csv")]
-        data: PathBuf,
-        /// Output blob.
-        #[arg(long, default_value = "del_surrogate.bin")]
-        out: PathBuf,
-        /// Held-out cases with predictions (CSV).
-        #[arg(long)]
-        holdout_out: Option<PathBuf>,
-        /// Adam epochs (full batch).
-        #[arg(long, default_value_t = 3000)]
-        epochs: usize,
-        /// Hidden width of the two hidden layers (64: about 1.2 us per turbine in the loop).
-        #[arg(long, default_value_t = 64)]
-        hidden: i64,
-        /// Adam learning rate.
-        #[arg(long, default_value_t = 2e-3)]
-        lr: f64,
-        /// Minimise the relative instead of the absolute squared error.
-        #[arg(long)]
-        relative_loss: bool,
-        /// Adam weight decay.
-        #[arg(long, default_value_t = 0.0)]
-        weight_decay: f64,
-        /// Loss weight of the paper-layout rows (1: like every other row).
-        #[arg(long, default_value_t = 4.0)]
-        paper_weight: f64,
-        /// Also feed the spreads of the left-right and top-bottom sector differences (11
-        /// inputs instead of the paper's 9; docs/loads.md compares both).
-        #[arg(long)]
-        sector_asymmetry: bool,
-        /// Networks in the ensemble (their mean is the estimate; each costs about 0.8 us per
-        /// turbine in the loop).
-        #[arg(long, default_value_t = 1)]
-        ensemble: usize,
-        /// Rows recorded by `sim surrogate-check --rows-out`: also report the new network's
-        /// Delta agreement where the reward uses it (no simulation).
-        #[arg(long)]
-        check_rows: Option<PathBuf>,
-        /// Seed.
-        #[arg(long, default_value_t = 1)]
-        seed: u64,
-    },
+    Fit(FitArgs),
 }
 
-fn run(cli: Cli) -> Result<(), String> {
-    match cli.command {
-        Command::Train {
+/// `trainer surrogate fit`.
+#[derive(clap::Args)]
+struct FitArgs {
+    /// Load cases CSV.
+    #[arg(long, default_value = "loads.csv")]
+    data: PathBuf,
+    /// Output blob.
+    #[arg(long, default_value = "del_surrogate.bin")]
+    out: PathBuf,
+    /// Held-out cases with predictions (CSV).
+    #[arg(long)]
+    holdout_out: Option<PathBuf>,
+    /// Adam epochs (full batch).
+    #[arg(long, default_value_t = 3000)]
+    epochs: usize,
+    /// Hidden width of the two hidden layers (64: about 1.2 us per turbine in the loop).
+    #[arg(long, default_value_t = 64)]
+    hidden: i64,
+    /// Adam learning rate.
+    #[arg(long, default_value_t = 2e-3)]
+    lr: f64,
+    /// Minimise the relative instead of the absolute squared error.
+    #[arg(long)]
+    relative_loss: bool,
+    /// Adam weight decay.
+    #[arg(long, default_value_t = 0.0)]
+    weight_decay: f64,
+    /// Loss weight of the paper-layout rows (1: like every other row).
+    #[arg(long, default_value_t = 4.0)]
+    paper_weight: f64,
+    /// Also feed the spreads of the left-right and top-bottom sector differences (11
+    /// inputs instead of the paper's 9; docs/loads.md compares both).
+    #[arg(long)]
+    sector_asymmetry: bool,
+    /// Networks in the ensemble (their mean is the estimate; each costs about 0.8 us per
+    /// turbine in the loop).
+    #[arg(long, default_value_t = 1)]
+    ensemble: usize,
+    /// Rows recorded by `sim surrogate-check --rows-out`: also report the new network's
+    /// Delta agreement where the reward uses it (no simulation).
+    #[arg(long)]
+    check_rows: Option<PathBuf>,
+    /// Seed.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+}
+
+impl TrainArgs {
+    fn run(self) -> Result<(), String> {
+        let TrainArgs {
             config,
             delta_max,
             seed,
             out,
             resume,
-        } => {
-            let (mut cfg, _) = Config::load(&config)?;
-            if let Some(d) = delta_max {
-                cfg.env.delta_max = d;
-            }
-            if let Some(s) = seed {
-                cfg.train.seed = s;
-            }
-            let name = config.file_stem().and_then(|s| s.to_str()).unwrap_or("run");
-            let out =
-                out.unwrap_or_else(|| PathBuf::from(format!("runs/{name}-s{}", cfg.train.seed)));
-            let text = toml::to_string(&cfg).map_err(|e| e.to_string())?;
-            let text = format!("# resolved from {}\n{text}", config.display());
-            let t0 = std::time::Instant::now();
-            let policy = train::train(&cfg, &text, &out, resume)?;
-            println!(
-                "trained {} environment steps in {:.0} s; wrote {} and {}",
-                cfg.train.total_steps,
-                t0.elapsed().as_secs_f64(),
-                out.join("metrics.csv").display(),
-                policy.display()
-            );
-            Ok(())
+        } = self;
+        let (mut cfg, _) = Config::load(&config)?;
+        if let Some(d) = delta_max {
+            cfg.env.delta_max = d;
         }
-        Command::Reproduce {
+        if let Some(s) = seed {
+            cfg.train.seed = s;
+        }
+        let name = config.file_stem().and_then(|s| s.to_str()).unwrap_or("run");
+        let out = out.unwrap_or_else(|| PathBuf::from(format!("runs/{name}-s{}", cfg.train.seed)));
+        let text = toml::to_string(&cfg).map_err(|e| e.to_string())?;
+        let text = format!("# resolved from {}\n{text}", config.display());
+        let t0 = std::time::Instant::now();
+        let policy = train::train(&cfg, &text, &out, resume)?;
+        println!(
+            "trained {} environment steps in {:.0} s; wrote {} and {}",
+            cfg.train.total_steps,
+            t0.elapsed().as_secs_f64(),
+            out.join("metrics.csv").display(),
+            policy.display()
+        );
+        Ok(())
+    }
+}
+
+impl ReproduceArgs {
+    fn run(self) -> Result<(), String> {
+        let ReproduceArgs {
             config,
             delta_max,
             seeds,
@@ -262,339 +305,378 @@ fn run(cli: Cli) -> Result<(), String> {
             slurm,
             task,
             no_static,
-        } => {
-            use wakesteer_trainer::reproduce;
-            if let Some(name) = task {
-                let o = reproduce::run_task(&out, &name, threads, None)?;
-                println!("{name}: {o:?}");
-                return Ok(());
-            }
-            if !report_only {
-                let mut study = reproduce::Study::new(
-                    &config,
-                    reproduce::parse_delta_max_list(&delta_max)?,
-                    reproduce::parse_seeds(&seeds)?,
-                    scale,
-                )?;
-                if no_static {
-                    study.static_coarse_deg = 0.0;
-                }
-                study.save_or_check(&out)?;
-            }
-            let exe = std::env::current_exe().map_err(|e| e.to_string())?;
-            if let Some(path) = slurm {
-                let text = reproduce::slurm_script(&out, &exe.display().to_string(), jobs.max(1))?;
-                std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
-                println!("wrote {}; submit it with sbatch, then run `trainer reproduce --out {} --report-only`", path.display(), out.display());
-                return Ok(());
-            }
-            if !report_only {
-                let t0 = std::time::Instant::now();
-                let (ran, skipped) = reproduce::run_all(&out, &exe, jobs, threads)?;
-                println!(
-                    "study {}: {ran} run(s) trained and evaluated, {skipped} already finished ({:.1} min)",
-                    out.display(),
-                    t0.elapsed().as_secs_f64() / 60.0
-                );
-            }
-            let pts = reproduce::static_reference(&out, threads, !report_only)?;
-            let report = reproduce::write_report(&out, &pts)?;
-            println!("wrote {}", report.display());
-            Ok(())
+        } = self;
+        use wakesteer_trainer::reproduce;
+        if let Some(name) = task {
+            let o = reproduce::run_task(&out, &name, threads, None)?;
+            println!("{name}: {o:?}");
+            return Ok(());
         }
-        Command::Plot { run } => {
-            let run = resolve_run(run)?;
-            train::plot_metrics(&run.join("metrics.csv"), &run.join("training.png"))?;
-            println!("wrote {}", run.join("training.png").display());
-            Ok(())
+        if !report_only {
+            let mut study = reproduce::Study::new(
+                &config,
+                reproduce::parse_delta_max_list(&delta_max)?,
+                reproduce::parse_seeds(&seeds)?,
+                scale,
+            )?;
+            if no_static {
+                study.static_coarse_deg = 0.0;
+            }
+            study.save_or_check(&out)?;
         }
-        Command::Bench {
+        let exe = std::env::current_exe().map_err(|e| e.to_string())?;
+        if let Some(path) = slurm {
+            let text = reproduce::slurm_script(&out, &exe.display().to_string(), jobs.max(1))?;
+            std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
+            println!("wrote {}; submit it with sbatch, then run `trainer reproduce --out {} --report-only`", path.display(), out.display());
+            return Ok(());
+        }
+        if !report_only {
+            let t0 = std::time::Instant::now();
+            let (ran, skipped) = reproduce::run_all(&out, &exe, jobs, threads)?;
+            println!(
+                "study {}: {ran} run(s) trained and evaluated, {skipped} already finished ({:.1} min)",
+                out.display(),
+                t0.elapsed().as_secs_f64() / 60.0
+            );
+        }
+        let pts = reproduce::static_reference(&out, threads, !report_only)?;
+        let report = reproduce::write_report(&out, &pts)?;
+        println!("wrote {}", report.display());
+        Ok(())
+    }
+}
+
+impl PlotArgs {
+    fn run(self) -> Result<(), String> {
+        let PlotArgs { run } = self;
+        let run = resolve_run(run)?;
+        train::plot_metrics(&run.join("metrics.csv"), &run.join("training.png"))?;
+        println!("wrote {}", run.join("training.png").display());
+        Ok(())
+    }
+}
+
+impl BenchArgs {
+    fn run(self) -> Result<(), String> {
+        let BenchArgs {
             config,
             steps,
             env_steps,
             no_rainflow_training,
             training_only,
-        } => {
-            let (cfg, _) = Config::load(&config)?;
-            let full = cfg.train.total_steps;
-            let est = cfg.env.del_estimator;
-            let (sps, share) = bench::training_steps_per_s(&cfg, steps)?;
-            if training_only {
-                println!("{sps}");
-                return Ok(());
-            }
-            println!(
-                "trainer bench ({}: {} agents x {} envs, batch {}, {} update(s) per vector step, DEL from the {:?}, {} threads): {sps:.1} environment steps/s with updates",
-                config.display(),
-                cfg.env.n_turbines,
-                cfg.env.n_env,
-                cfg.sac.batch_size,
-                cfg.train.updates_per_step,
-                est,
-                cfg.train.threads
-            );
-            let shares = |s: [f64; 3]| {
-                format!(
-                    "acting {:.0} %, stepping {:.0} %, updating {:.0} %",
-                    100.0 * s[0],
-                    100.0 * s[1],
-                    100.0 * s[2]
-                )
-            };
-            println!(
-                "  projected wall time of the full run ({full} steps): {:.1} min; wall time {}",
-                full as f64 / sps / 60.0,
-                shares(share)
-            );
-            if cfg.train.threads > 1 {
-                let mut one = cfg.clone();
-                one.train.threads = 1;
-                let (sps1, share1) = bench::training_steps_per_s(&one, steps)?;
-                println!(
-                    "  single-threaded path (threads = 1), same run: {sps1:.1} environment steps/s ({:.2}x faster with {} threads), full run {:.1} min; wall time {}",
-                    sps / sps1,
-                    cfg.train.threads,
-                    full as f64 / sps1 / 60.0,
-                    shares(share1)
-                );
-            }
-            // The DEL estimators, same run: one environment step on one thread, then training.
-            let (spin_sur, sur) = bench::env_step_cpu_s(&cfg, DelEstimator::Surrogate, env_steps)?;
-            let (spin_rf, rf) = bench::env_step_cpu_s(&cfg, DelEstimator::Rainflow, env_steps)?;
-            println!(
-                "  developed-flow spin-up + warm-up of one box (once per box, cached), CPU: {:.0} ms (surrogate), {:.0} ms (rainflow); for the pool of {}: {:.1} s / {:.1} s",
-                spin_sur * 1e3,
-                spin_rf * 1e3,
-                cfg.env.box_pool,
-                spin_sur * cfg.env.box_pool as f64,
-                spin_rf * cfg.env.box_pool as f64
-            );
-            println!(
-                "  one environment step (both farms, 10 s, DELs, reward), CPU: surrogate {:.2} ms, rainflow {:.2} ms ({:.1}x the surrogate)",
-                sur * 1e3,
-                rf * 1e3,
-                rf / sur
-            );
-            // MKL's own kernel choice (no MKL_CBWR), measured in a child process (MKL reads
-            // the setting once per process).
-            let exe = std::env::current_exe().map_err(|e| e.to_string())?;
-            let child = std::process::Command::new(exe)
-                .args([
-                    "bench",
-                    "--training-only",
-                    "--steps",
-                    &steps.to_string(),
-                    "--config",
-                ])
-                .arg(&config)
-                .env_remove("MKL_CBWR")
-                .env("WAKESTEER_NATIVE_KERNELS", "1")
-                .stderr(std::process::Stdio::null())
-                .output()
-                .map_err(|e| e.to_string())?;
-            match String::from_utf8_lossy(&child.stdout).trim().parse::<f64>() {
-                Ok(native) => println!(
-                    "  portable kernels (MKL_CBWR={}): {sps:.1} environment steps/s; MKL's native choice, same bench in a child process: {native:.1} ({:.2}x the portable path's throughput)",
-                    std::env::var("MKL_CBWR").unwrap_or_default(),
-                    native / sps
-                ),
-                Err(_) => println!("  native-kernel comparison failed: {}", String::from_utf8_lossy(&child.stdout)),
-            }
-            if !no_rainflow_training && est != DelEstimator::Rainflow {
-                let mut c = cfg.clone();
-                c.env.del_estimator = DelEstimator::Rainflow;
-                let (sps_rf, _) = bench::training_steps_per_s(&c, steps)?;
-                println!(
-                    "  training with del_estimator = \"rainflow\": {sps_rf:.1} environment steps/s ({:.2}x the surrogate's), full run {:.1} min",
-                    sps_rf / sps,
-                    full as f64 / sps_rf / 60.0
-                );
-            }
-            Ok(())
+        } = self;
+        let (cfg, _) = Config::load(&config)?;
+        let full = cfg.train.total_steps;
+        let est = cfg.env.del_estimator;
+        let (sps, share) = bench::training_steps_per_s(&cfg, steps)?;
+        if training_only {
+            println!("{sps}");
+            return Ok(());
         }
-        Command::Eval {
+        println!(
+            "trainer bench ({}: {} agents x {} envs, batch {}, {} update(s) per vector step, DEL from the {:?}, {} threads): {sps:.1} environment steps/s with updates",
+            config.display(),
+            cfg.env.n_turbines,
+            cfg.env.n_env,
+            cfg.sac.batch_size,
+            cfg.train.updates_per_step,
+            est,
+            cfg.train.threads
+        );
+        let shares = |s: [f64; 3]| {
+            format!(
+                "acting {:.0} %, stepping {:.0} %, updating {:.0} %",
+                100.0 * s[0],
+                100.0 * s[1],
+                100.0 * s[2]
+            )
+        };
+        println!(
+            "  projected wall time of the full run ({full} steps): {:.1} min; wall time {}",
+            full as f64 / sps / 60.0,
+            shares(share)
+        );
+        if cfg.train.threads > 1 {
+            let mut one = cfg.clone();
+            one.train.threads = 1;
+            let (sps1, share1) = bench::training_steps_per_s(&one, steps)?;
+            println!(
+                "  single-threaded path (threads = 1), same run: {sps1:.1} environment steps/s ({:.2}x faster with {} threads), full run {:.1} min; wall time {}",
+                sps / sps1,
+                cfg.train.threads,
+                full as f64 / sps1 / 60.0,
+                shares(share1)
+            );
+        }
+        // The DEL estimators, same run: one environment step on one thread, then training.
+        let (spin_sur, sur) = bench::env_step_cpu_s(&cfg, DelEstimator::Surrogate, env_steps)?;
+        let (spin_rf, rf) = bench::env_step_cpu_s(&cfg, DelEstimator::Rainflow, env_steps)?;
+        println!(
+            "  developed-flow spin-up + warm-up of one box (once per box, cached), CPU: {:.0} ms (surrogate), {:.0} ms (rainflow); for the pool of {}: {:.1} s / {:.1} s",
+            spin_sur * 1e3,
+            spin_rf * 1e3,
+            cfg.env.box_pool,
+            spin_sur * cfg.env.box_pool as f64,
+            spin_rf * cfg.env.box_pool as f64
+        );
+        println!(
+            "  one environment step (both farms, 10 s, DELs, reward), CPU: surrogate {:.2} ms, rainflow {:.2} ms ({:.1}x the surrogate)",
+            sur * 1e3,
+            rf * 1e3,
+            rf / sur
+        );
+        // MKL's own kernel choice (no MKL_CBWR), measured in a child process (MKL reads
+        // the setting once per process).
+        let exe = std::env::current_exe().map_err(|e| e.to_string())?;
+        let child = std::process::Command::new(exe)
+            .args([
+                "bench",
+                "--training-only",
+                "--steps",
+                &steps.to_string(),
+                "--config",
+            ])
+            .arg(&config)
+            .env_remove("MKL_CBWR")
+            .env("WAKESTEER_NATIVE_KERNELS", "1")
+            .stderr(std::process::Stdio::null())
+            .output()
+            .map_err(|e| e.to_string())?;
+        match String::from_utf8_lossy(&child.stdout).trim().parse::<f64>() {
+            Ok(native) => println!(
+                "  portable kernels (MKL_CBWR={}): {sps:.1} environment steps/s; MKL's native choice, same bench in a child process: {native:.1} ({:.2}x the portable path's throughput)",
+                std::env::var("MKL_CBWR").unwrap_or_default(),
+                native / sps
+            ),
+            Err(_) => println!("  native-kernel comparison failed: {}", String::from_utf8_lossy(&child.stdout)),
+        }
+        if !no_rainflow_training && est != DelEstimator::Rainflow {
+            let mut c = cfg.clone();
+            c.env.del_estimator = DelEstimator::Rainflow;
+            let (sps_rf, _) = bench::training_steps_per_s(&c, steps)?;
+            println!(
+                "  training with del_estimator = \"rainflow\": {sps_rf:.1} environment steps/s ({:.2}x the surrogate's), full run {:.1} min",
+                sps_rf / sps,
+                full as f64 / sps_rf / 60.0
+            );
+        }
+        Ok(())
+    }
+}
+
+impl EvalArgs {
+    fn run(self) -> Result<(), String> {
+        let EvalArgs {
             run,
             box_file,
             box_seed,
             duration,
             analysis_from,
-        } => {
-            let run = resolve_run(run)?;
-            let (cfg, _) = Config::load(&run.join("config.toml"))?;
-            let (turb, seed_used) = match box_file {
-                Some(p) => (
-                    wakesteer_sim::TurbulenceBox::open(&p, true)
-                        .map_err(|e| e.to_string())?
-                        .shared(),
-                    None,
-                ),
-                None => {
-                    eval::check_unseen_box(&cfg, box_seed)?;
-                    (train::pool_box(&cfg, box_seed)?, Some(box_seed))
-                }
-            };
-            let out = run.join(format!("eval-box{box_seed}"));
-            let s = eval::evaluate(
-                &cfg,
-                &run.join("policy.bin"),
-                turb,
-                duration,
-                analysis_from,
-                &out,
-            )?;
-            let table = s.markdown(&run, seed_used, duration, analysis_from, &cfg);
-            std::fs::write(out.join("summary.md"), &table).map_err(|e| e.to_string())?;
-            print!("{table}");
-            println!(
-                "\nwrote {}, {}, {}, {} and {}",
-                out.join("summary.md").display(),
-                out.join("timeseries.csv").display(),
-                out.join("eval.png").display(),
-                out.join("del_timeseries.png").display(),
-                out.join("del_histogram.png").display()
-            );
-            Ok(())
-        }
-        Command::Export {
+        } = self;
+        let run = resolve_run(run)?;
+        let (cfg, _) = Config::load(&run.join("config.toml"))?;
+        let (turb, seed_used) = match box_file {
+            Some(p) => (
+                wakesteer_sim::TurbulenceBox::open(&p, true)
+                    .map_err(|e| e.to_string())?
+                    .shared(),
+                None,
+            ),
+            None => {
+                eval::check_unseen_box(&cfg, box_seed)?;
+                (train::pool_box(&cfg, box_seed)?, Some(box_seed))
+            }
+        };
+        let out = run.join(format!("eval-box{box_seed}"));
+        let s = eval::evaluate(
+            &cfg,
+            &run.join("policy.bin"),
+            turb,
+            duration,
+            analysis_from,
+            &out,
+        )?;
+        let table = s.markdown(&run, seed_used, duration, analysis_from, &cfg);
+        std::fs::write(out.join("summary.md"), &table).map_err(|e| e.to_string())?;
+        print!("{table}");
+        println!(
+            "\nwrote {}, {}, {}, {} and {}",
+            out.join("summary.md").display(),
+            out.join("timeseries.csv").display(),
+            out.join("eval.png").display(),
+            out.join("del_timeseries.png").display(),
+            out.join("del_histogram.png").display()
+        );
+        Ok(())
+    }
+}
+
+impl ExportArgs {
+    fn run(self) -> Result<(), String> {
+        let ExportArgs {
             synthetic: is_synthetic,
             run,
             seed,
             out,
-        } => {
-            if !is_synthetic {
-                let run = resolve_run(run)?;
-                let bytes = AlignedBytes::read(run.join("policy.bin"))
-                    .map_err(|e| format!("{}: {e}", run.display()))?;
-                let policy = Policy::from_bytes(bytes.as_bytes())
-                    .map_err(|e| format!("{}: {e}", run.display()))?;
-                std::fs::write(&out, bytes.as_bytes())
-                    .map_err(|e| format!("cannot write {}: {e}", out.display()))?;
-                print!(
-                    "wrote {} from {}\n{}",
-                    out.display(),
-                    run.display(),
-                    summary(&policy, bytes.as_bytes().len())
-                );
-                return Ok(());
-            }
-            let spec = synthetic::paper_synthetic_policy(seed);
-            let blob = build_blob(&spec).map_err(|e| e.to_string())?;
-            std::fs::write(&out, &blob)
-                .map_err(|e| format!("cannot write {}: {e}", out.display()))?;
-            let aligned = AlignedBytes::new(&blob);
-            let policy = Policy::from_bytes(aligned.as_bytes()).map_err(|e| e.to_string())?;
-            print!("wrote {}\n{}", out.display(), summary(&policy, blob.len()));
-            Ok(())
-        }
-        Command::Inspect { file } => {
-            let bytes = AlignedBytes::read(&file)
-                .map_err(|e| format!("cannot read {}: {e}", file.display()))?;
+        } = self;
+        if !is_synthetic {
+            let run = resolve_run(run)?;
+            let bytes = AlignedBytes::read(run.join("policy.bin"))
+                .map_err(|e| format!("{}: {e}", run.display()))?;
             let policy = Policy::from_bytes(bytes.as_bytes())
-                .map_err(|e| format!("{}: rejected: {e}", file.display()))?;
+                .map_err(|e| format!("{}: {e}", run.display()))?;
+            std::fs::write(&out, bytes.as_bytes())
+                .map_err(|e| format!("cannot write {}: {e}", out.display()))?;
             print!(
-                "{}\n{}",
-                file.display(),
+                "wrote {} from {}\n{}",
+                out.display(),
+                run.display(),
                 summary(&policy, bytes.as_bytes().len())
             );
-            Ok(())
+            return Ok(());
         }
-        Command::Surrogate {
-            command:
-                SurrogateCommand::Fit {
-                    data,
-                    out,
-                    holdout_out,
-                    epochs,
-                    hidden,
-                    lr,
-                    seed,
-                    check_rows,
-                    relative_loss,
-                    weight_decay,
-                    paper_weight,
-                    sector_asymmetry,
-                    ensemble,
-                },
-        } => {
-            let cfg = surrogate::FitConfig {
-                epochs,
-                hidden,
-                lr,
-                seed,
-                relative_loss,
-                weight_decay,
-                paper_weight,
-                sector_asymmetry,
-                ensemble,
-                ..Default::default()
-            };
-            let r = surrogate::fit(&data, &out, holdout_out.as_deref(), &cfg)?;
-            println!(
-                "wrote {} ({} x {}-{}-{}-1, {} training / {} held-out rows; held-out boxes {:?})",
-                out.display(),
-                cfg.ensemble.max(1),
-                cfg.n_inputs(),
-                cfg.hidden,
-                cfg.hidden,
-                r.n_train,
-                r.n_holdout,
-                r.holdout_boxes
-            );
-            println!(
-                "R^2 train {:.3}, held-out {:.3}; held-out mean |error| {:.1} %",
-                r.r2_train,
-                r.r2_holdout,
-                100.0 * r.mare_holdout
-            );
-            for (g, n, r2, e) in &r.by_group {
-                println!(
-                    "  held-out {g:<14} {n:>5} rows: R^2 {r2:.3}, mean |error| {:.1} %",
-                    100.0 * e
-                );
-            }
-            if let Some(rows) = check_rows {
-                let text = std::fs::read_to_string(&rows)
-                    .map_err(|e| format!("{}: {e}", rows.display()))?;
-                let sur = wakesteer_sim::loads::surrogate::DelSurrogate::open(&out)?;
-                let (stats, detail, _) =
-                    wakesteer_sim::loads::check::agreement_detail_from_rows(&text, &sur)?;
-                for ((ws, ti), setting, d_rf, d_su, del_rf, del_su) in detail {
-                    let dels: Vec<String> = del_rf
-                        .iter()
-                        .zip(&del_su)
-                        .map(|(a, b)| format!("{a:.0}/{b:.0} ({:+.1} %)", 100.0 * (b / a - 1.0)))
-                        .collect();
-                    println!(
-                        "  {ws} m/s TI {ti} setting {setting:>2}: Delta rainflow {d_rf:+6.1} surrogate {d_su:+6.1} pp; DEL {}",
-                        dels.join("  ")
-                    );
-                }
-                for ((ws, ti), s) in stats {
-                    println!(
-                        "  check rows {ws} m/s TI {ti}: Delta |surrogate - rainflow| mean {:.2} pp, worst {:.2} pp; per-turbine DEL worst {:.1} %",
-                        s.mean_abs_diff_pp, s.worst_abs_diff_pp, s.worst_del_pct
-                    );
-                }
-            }
-            Ok(())
-        }
-        Command::ScadaTrace {
+        let spec = synthetic::paper_synthetic_policy(seed);
+        let blob = build_blob(&spec).map_err(|e| e.to_string())?;
+        std::fs::write(&out, &blob).map_err(|e| format!("cannot write {}: {e}", out.display()))?;
+        let aligned = AlignedBytes::new(&blob);
+        let policy = Policy::from_bytes(aligned.as_bytes()).map_err(|e| e.to_string())?;
+        print!("wrote {}\n{}", out.display(), summary(&policy, blob.len()));
+        Ok(())
+    }
+}
+
+impl InspectArgs {
+    fn run(self) -> Result<(), String> {
+        let InspectArgs { file } = self;
+        let bytes = AlignedBytes::read(&file)
+            .map_err(|e| format!("cannot read {}: {e}", file.display()))?;
+        let policy = Policy::from_bytes(bytes.as_bytes())
+            .map_err(|e| format!("{}: rejected: {e}", file.display()))?;
+        print!(
+            "{}\n{}",
+            file.display(),
+            summary(&policy, bytes.as_bytes().len())
+        );
+        Ok(())
+    }
+}
+
+impl ScadaTraceArgs {
+    fn run(self) -> Result<(), String> {
+        let ScadaTraceArgs {
             seed,
             samples,
             turbines,
             out,
-        } => {
-            let t = trace::synthetic_trace(seed, samples, turbines);
-            std::fs::write(&out, t.to_bytes())
-                .map_err(|e| format!("cannot write {}: {e}", out.display()))?;
+        } = self;
+        let t = trace::synthetic_trace(seed, samples, turbines);
+        std::fs::write(&out, t.to_bytes())
+            .map_err(|e| format!("cannot write {}: {e}", out.display()))?;
+        println!(
+            "wrote {} ({} samples, {} turbines)",
+            out.display(),
+            t.len(),
+            turbines
+        );
+        Ok(())
+    }
+}
+
+impl FitArgs {
+    fn run(self) -> Result<(), String> {
+        let FitArgs {
+            data,
+            out,
+            holdout_out,
+            epochs,
+            hidden,
+            lr,
+            seed,
+            check_rows,
+            relative_loss,
+            weight_decay,
+            paper_weight,
+            sector_asymmetry,
+            ensemble,
+        } = self;
+        let cfg = surrogate::FitConfig {
+            epochs,
+            hidden,
+            lr,
+            seed,
+            relative_loss,
+            weight_decay,
+            paper_weight,
+            sector_asymmetry,
+            ensemble,
+            ..Default::default()
+        };
+        let r = surrogate::fit(&data, &out, holdout_out.as_deref(), &cfg)?;
+        println!(
+            "wrote {} ({} x {}-{}-{}-1, {} training / {} held-out rows; held-out boxes {:?})",
+            out.display(),
+            cfg.ensemble.max(1),
+            cfg.n_inputs(),
+            cfg.hidden,
+            cfg.hidden,
+            r.n_train,
+            r.n_holdout,
+            r.holdout_boxes
+        );
+        println!(
+            "R^2 train {:.3}, held-out {:.3}; held-out mean |error| {:.1} %",
+            r.r2_train,
+            r.r2_holdout,
+            100.0 * r.mare_holdout
+        );
+        for (g, n, r2, e) in &r.by_group {
             println!(
-                "wrote {} ({} samples, {} turbines)",
-                out.display(),
-                t.len(),
-                turbines
+                "  held-out {g:<14} {n:>5} rows: R^2 {r2:.3}, mean |error| {:.1} %",
+                100.0 * e
             );
-            Ok(())
         }
+        if let Some(rows) = check_rows {
+            let text =
+                std::fs::read_to_string(&rows).map_err(|e| format!("{}: {e}", rows.display()))?;
+            let sur = wakesteer_sim::loads::surrogate::DelSurrogate::open(&out)?;
+            let (stats, detail, _) =
+                wakesteer_sim::loads::check::agreement_detail_from_rows(&text, &sur)?;
+            for ((ws, ti), setting, d_rf, d_su, del_rf, del_su) in detail {
+                let dels: Vec<String> = del_rf
+                    .iter()
+                    .zip(&del_su)
+                    .map(|(a, b)| format!("{a:.0}/{b:.0} ({:+.1} %)", 100.0 * (b / a - 1.0)))
+                    .collect();
+                println!(
+                    "  {ws} m/s TI {ti} setting {setting:>2}: Delta rainflow {d_rf:+6.1} surrogate {d_su:+6.1} pp; DEL {}",
+                    dels.join("  ")
+                );
+            }
+            for ((ws, ti), s) in stats {
+                println!(
+                    "  check rows {ws} m/s TI {ti}: Delta |surrogate - rainflow| mean {:.2} pp, worst {:.2} pp; per-turbine DEL worst {:.1} %",
+                    s.mean_abs_diff_pp, s.worst_abs_diff_pp, s.worst_del_pct
+                );
+            }
+        }
+        Ok(())
+    }
+}
+
+fn run(cli: Cli) -> Result<(), String> {
+    match cli.command {
+        Command::Train(a) => a.run(),
+        Command::Reproduce(a) => a.run(),
+        Command::Plot(a) => a.run(),
+        Command::Bench(a) => a.run(),
+        Command::Eval(a) => a.run(),
+        Command::Export(a) => a.run(),
+        Command::Inspect(a) => a.run(),
+        Command::Surrogate {
+            command: SurrogateCommand::Fit(a),
+        } => a.run(),
+        Command::ScadaTrace(a) => a.run(),
     }
 }
 

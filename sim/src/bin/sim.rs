@@ -1,4 +1,6 @@
-//! `sim`: run a farm with given yaw offsets, build a pool of turbulence boxes, or benchmark.
+//! `sim`: run a farm with given yaw offsets, build a pool of turbulence boxes, make and check
+//! the DEL surrogate's data, export boxes, or benchmark. Each subcommand is an `Args` struct
+//! with a `run()`; the work is in the library (`wakesteer_sim`).
 
 use clap::{Parser, Subcommand};
 
@@ -77,171 +79,202 @@ struct InflowArgs {
 #[derive(Subcommand)]
 enum Command {
     /// Run the farm and write one CSV row per step.
-    Run {
-        /// Yaw offsets per turbine, deg (also sets the number of turbines).
-        #[arg(long, value_delimiter = ',', allow_hyphen_values = true, default_values_t = [0.0, 0.0, 0.0])]
-        yaw: Vec<f64>,
-        /// Simulated time, s.
-        #[arg(long, default_value_t = 900.0)]
-        duration: f64,
-        /// Spacing between turbines, rotor diameters.
-        #[arg(long, default_value_t = 6.0)]
-        spacing_d: f64,
-        /// Simulator step, s.
-        #[arg(long, default_value_t = 1.0)]
-        dt: f64,
-        /// The wake model's parts (each a flag; defaults: the paper's set-up).
-        #[command(flatten)]
-        wake: wakesteer_sim::wake::WakeModels,
-        /// Start with the yaw offsets already at --yaw (default: start at 0 and yaw at the rate limit).
-        #[arg(long)]
-        start_yawed: bool,
-        /// DEL surrogate file: adds `del_est_<i>` columns (kNm, 10-minute sliding window).
-        #[arg(long)]
-        surrogate: Option<PathBuf>,
-        /// Simulate blade-root flapwise moments and report each turbine's rainflow DEL over
-        /// the last 600 s.
-        #[arg(long)]
-        loads: bool,
-        #[command(flatten)]
-        inflow: InflowArgs,
-        /// Output CSV.
-        #[arg(long, default_value = "run.csv")]
-        out: PathBuf,
-        /// Optional PNG plot of power and yaw.
-        #[arg(long)]
-        plot: Option<PathBuf>,
-    },
+    Run(RunArgs),
     /// Generate (or reuse) a pool of Mann boxes.
-    Boxes {
-        /// Number of boxes.
-        #[arg(long, default_value_t = 60)]
-        count: usize,
-        /// First seed.
-        #[arg(long, default_value_t = 1)]
-        seed: u64,
-        /// Output folder.
-        #[arg(long, default_value = "boxes")]
-        out: PathBuf,
-        #[command(flatten)]
-        grid: GridArgs,
-        /// Wind speed, m/s.
-        #[arg(long, default_value_t = 10.0)]
-        ws: f64,
-        /// Turbulence intensity.
-        #[arg(long, default_value_t = 0.05)]
-        ti: f64,
-    },
+    Boxes(BoxesArgs),
     /// Generate surrogate training data from farm simulations: one row per turbine per
     /// 10-minute window (sector inputs, window-mean yaw, rainflow DEL).
-    LoadsDataset {
-        /// Number of farm cases (each gives 3 windows x its 2-5 turbines rows).
-        #[arg(long, default_value_t = 1200)]
-        cases: usize,
-        /// Seed of the case draw (and first seed of the base boxes).
-        #[arg(long, default_value_t = 1)]
-        seed: u64,
-        /// Base Mann boxes (4096x64x64 at 3x4x4 m, scaled per case); `box` column 0.. (the fit holds out
-        /// whole boxes).
-        #[arg(long, default_value_t = 30)]
-        boxes: usize,
-        /// Worker threads.
-        #[arg(long, default_value_t = 2)]
-        threads: usize,
-        /// Output CSV.
-        #[arg(long, default_value = "loads.csv")]
-        out: PathBuf,
-    },
+    LoadsDataset(LoadsDatasetArgs),
     /// Simulate load cases and print one CSV row each (sector inputs and rainflow DEL).
-    LoadsCase {
-        /// Wind speeds, m/s.
-        #[arg(long, value_delimiter = ',', default_values_t = [10.0])]
-        ws: Vec<f64>,
-        /// Turbulence intensities.
-        #[arg(long, value_delimiter = ',', default_values_t = [0.06])]
-        ti: Vec<f64>,
-        /// Target yaw offsets, deg.
-        #[arg(long, value_delimiter = ',', allow_hyphen_values = true, default_values_t = [0.0])]
-        yaw: Vec<f64>,
-        /// Upstream turbine as spacing_d,offset_d,yaw_deg (free stream if absent).
-        #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
-        upstream: Option<Vec<f64>>,
-        /// Base boxes to average over (seeds 1..).
-        #[arg(long, default_value_t = 2)]
-        boxes: usize,
-    },
+    LoadsCase(LoadsCaseArgs),
     /// Check the DEL surrogate where the reward uses it: the paper's case on held-out boxes,
     /// yaw settings of the first two turbines against the greedy baseline, run-mean
     /// max-to-max Delta from the surrogate vs 10-minute sliding-window rainflow DEL.
-    SurrogateCheck {
-        /// Surrogate file.
-        #[arg(long, default_value = "sim/data/del_surrogate.bin")]
-        surrogate: PathBuf,
-        /// Conditions as ws:ti pairs.
-        #[arg(long, value_delimiter = ',', default_values_t = ["10:0.05".to_string(), "8:0.08".to_string()])]
-        conditions: Vec<String>,
-        /// Held-out boxes per condition (paper grid, seeds from --box-seed).
-        #[arg(long, default_value_t = 12)]
-        boxes: usize,
-        /// First box seed (keep it outside every training pool and the surrogate data).
-        #[arg(long, default_value_t = 9001)]
-        box_seed: u64,
-        /// Box cache folder.
-        #[arg(long, default_value = "boxes")]
-        cache: PathBuf,
-        /// Simulated time after the developed-flow spin-up, s.
-        #[arg(long, default_value_t = 3000.0)]
-        duration: f64,
-        /// Start of the analysis region, s.
-        #[arg(long, default_value_t = 1000.0)]
-        analysis_from: f64,
-        /// Worker threads.
-        #[arg(long, default_value_t = 2)]
-        threads: usize,
-        /// Table CSV.
-        #[arg(long, default_value = "surrogate_check.csv")]
-        out: PathBuf,
-        /// Markdown tables.
-        #[arg(long)]
-        md_out: Option<PathBuf>,
-        /// Scatter figure.
-        #[arg(long)]
-        plot: Option<PathBuf>,
-        /// Recorded rows (surrogate inputs, both DELs) for the regression test and for
-        /// `trainer surrogate fit --check-rows`.
-        #[arg(long)]
-        rows_out: Option<PathBuf>,
-        /// Boxes per condition in --rows-out.
-        #[arg(long, default_value_t = 2)]
-        rows_boxes: usize,
-        /// Every this many control steps in --rows-out.
-        #[arg(long, default_value_t = 20)]
-        rows_every: usize,
-        /// Score --surrogate on rows recorded by an earlier run (all boxes, every step:
-        /// `--rows-boxes 6 --rows-every 1`) instead of simulating; prints the summary lines.
-        #[arg(long)]
-        from_rows: Option<PathBuf>,
-    },
+    SurrogateCheck(SurrogateCheckArgs),
     /// Write a box (given or generated from --ws/--ti/--seed) as HAWC2 binary files u.bin, v.bin, w.bin.
-    Hawc2Export {
-        #[command(flatten)]
-        inflow: InflowArgs,
-        /// Output folder.
-        #[arg(long)]
-        out: PathBuf,
-    },
+    Hawc2Export(Hawc2ExportArgs),
     /// Benchmark: simulated seconds per CPU-second (one farm; agents' + baseline farm) and box generation.
-    Bench {
-        /// Simulated seconds per measurement.
-        #[arg(long, default_value_t = 3000.0)]
-        duration: f64,
-        /// Skip timing the 4096x64x64 box generation (use a 1024x64x64 box).
-        #[arg(long)]
-        no_box_gen: bool,
-        /// Also time the DEL surrogate in this file.
-        #[arg(long)]
-        surrogate: Option<PathBuf>,
-    },
+    Bench(BenchArgs),
+}
+
+/// Run the farm and write one CSV row per step.
+#[derive(clap::Args)]
+struct RunArgs {
+    /// Yaw offsets per turbine, deg (also sets the number of turbines).
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, default_values_t = [0.0, 0.0, 0.0])]
+    yaw: Vec<f64>,
+    /// Simulated time, s.
+    #[arg(long, default_value_t = 900.0)]
+    duration: f64,
+    /// Spacing between turbines, rotor diameters.
+    #[arg(long, default_value_t = 6.0)]
+    spacing_d: f64,
+    /// Simulator step, s.
+    #[arg(long, default_value_t = 1.0)]
+    dt: f64,
+    /// The wake model's parts (each a flag; defaults: the paper's set-up).
+    #[command(flatten)]
+    wake: wakesteer_sim::wake::WakeModels,
+    /// Start with the yaw offsets already at --yaw (default: start at 0 and yaw at the rate limit).
+    #[arg(long)]
+    start_yawed: bool,
+    /// DEL surrogate file: adds `del_est_<i>` columns (kNm, 10-minute sliding window).
+    #[arg(long)]
+    surrogate: Option<PathBuf>,
+    /// Simulate blade-root flapwise moments and report each turbine's rainflow DEL over
+    /// the last 600 s.
+    #[arg(long)]
+    loads: bool,
+    #[command(flatten)]
+    inflow: InflowArgs,
+    /// Output CSV.
+    #[arg(long, default_value = "run.csv")]
+    out: PathBuf,
+    /// Optional PNG plot of power and yaw.
+    #[arg(long)]
+    plot: Option<PathBuf>,
+}
+
+/// Generate (or reuse) a pool of Mann boxes.
+#[derive(clap::Args)]
+struct BoxesArgs {
+    /// Number of boxes.
+    #[arg(long, default_value_t = 60)]
+    count: usize,
+    /// First seed.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Output folder.
+    #[arg(long, default_value = "boxes")]
+    out: PathBuf,
+    #[command(flatten)]
+    grid: GridArgs,
+    /// Wind speed, m/s.
+    #[arg(long, default_value_t = 10.0)]
+    ws: f64,
+    /// Turbulence intensity.
+    #[arg(long, default_value_t = 0.05)]
+    ti: f64,
+}
+
+/// Generate surrogate training data from farm simulations: one row per turbine per
+/// 10-minute window (sector inputs, window-mean yaw, rainflow DEL).
+#[derive(clap::Args)]
+struct LoadsDatasetArgs {
+    /// Number of farm cases (each gives 3 windows x its 2-5 turbines rows).
+    #[arg(long, default_value_t = 1200)]
+    cases: usize,
+    /// Seed of the case draw (and first seed of the base boxes).
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Base Mann boxes (4096x64x64 at 3x4x4 m, scaled per case); `box` column 0.. (the fit holds out
+    /// whole boxes).
+    #[arg(long, default_value_t = 30)]
+    boxes: usize,
+    /// Worker threads.
+    #[arg(long, default_value_t = 2)]
+    threads: usize,
+    /// Output CSV.
+    #[arg(long, default_value = "loads.csv")]
+    out: PathBuf,
+}
+
+/// Simulate load cases and print one CSV row each (sector inputs and rainflow DEL).
+#[derive(clap::Args)]
+struct LoadsCaseArgs {
+    /// Wind speeds, m/s.
+    #[arg(long, value_delimiter = ',', default_values_t = [10.0])]
+    ws: Vec<f64>,
+    /// Turbulence intensities.
+    #[arg(long, value_delimiter = ',', default_values_t = [0.06])]
+    ti: Vec<f64>,
+    /// Target yaw offsets, deg.
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, default_values_t = [0.0])]
+    yaw: Vec<f64>,
+    /// Upstream turbine as spacing_d,offset_d,yaw_deg (free stream if absent).
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    upstream: Option<Vec<f64>>,
+    /// Base boxes to average over (seeds 1..).
+    #[arg(long, default_value_t = 2)]
+    boxes: usize,
+}
+
+/// Check the DEL surrogate where the reward uses it: the paper's case on held-out boxes,
+/// yaw settings of the first two turbines against the greedy baseline, run-mean
+/// max-to-max Delta from the surrogate vs 10-minute sliding-window rainflow DEL.
+#[derive(clap::Args)]
+struct SurrogateCheckArgs {
+    /// Surrogate file.
+    #[arg(long, default_value = "sim/data/del_surrogate.bin")]
+    surrogate: PathBuf,
+    /// Conditions as ws:ti pairs.
+    #[arg(long, value_delimiter = ',', default_values_t = ["10:0.05".to_string(), "8:0.08".to_string()])]
+    conditions: Vec<String>,
+    /// Held-out boxes per condition (paper grid, seeds from --box-seed).
+    #[arg(long, default_value_t = 12)]
+    boxes: usize,
+    /// First box seed (keep it outside every training pool and the surrogate data).
+    #[arg(long, default_value_t = 9001)]
+    box_seed: u64,
+    /// Box cache folder.
+    #[arg(long, default_value = "boxes")]
+    cache: PathBuf,
+    /// Simulated time after the developed-flow spin-up, s.
+    #[arg(long, default_value_t = 3000.0)]
+    duration: f64,
+    /// Start of the analysis region, s.
+    #[arg(long, default_value_t = 1000.0)]
+    analysis_from: f64,
+    /// Worker threads.
+    #[arg(long, default_value_t = 2)]
+    threads: usize,
+    /// Table CSV.
+    #[arg(long, default_value = "surrogate_check.csv")]
+    out: PathBuf,
+    /// Markdown tables.
+    #[arg(long)]
+    md_out: Option<PathBuf>,
+    /// Scatter figure.
+    #[arg(long)]
+    plot: Option<PathBuf>,
+    /// Recorded rows (surrogate inputs, both DELs) for the regression test and for
+    /// `trainer surrogate fit --check-rows`.
+    #[arg(long)]
+    rows_out: Option<PathBuf>,
+    /// Boxes per condition in --rows-out.
+    #[arg(long, default_value_t = 2)]
+    rows_boxes: usize,
+    /// Every this many control steps in --rows-out.
+    #[arg(long, default_value_t = 20)]
+    rows_every: usize,
+    /// Score --surrogate on rows recorded by an earlier run (all boxes, every step:
+    /// `--rows-boxes 6 --rows-every 1`) instead of simulating; prints the summary lines.
+    #[arg(long)]
+    from_rows: Option<PathBuf>,
+}
+
+/// Write a box (given or generated from --ws/--ti/--seed) as HAWC2 binary files u.bin, v.bin, w.bin.
+#[derive(clap::Args)]
+struct Hawc2ExportArgs {
+    #[command(flatten)]
+    inflow: InflowArgs,
+    /// Output folder.
+    #[arg(long)]
+    out: PathBuf,
+}
+
+/// Benchmark: simulated seconds per CPU-second (one farm; agents' + baseline farm) and box generation.
+#[derive(clap::Args)]
+struct BenchArgs {
+    /// Simulated seconds per measurement.
+    #[arg(long, default_value_t = 3000.0)]
+    duration: f64,
+    /// Skip timing the 4096x64x64 box generation (use a 1024x64x64 box).
+    #[arg(long)]
+    no_box_gen: bool,
+    /// Also time the DEL surrogate in this file.
+    #[arg(long)]
+    surrogate: Option<PathBuf>,
 }
 
 fn grid_from(g: &[usize], s: &[f64]) -> Result<BoxGrid, String> {
@@ -308,9 +341,9 @@ fn load_inflow(a: &InflowArgs) -> Result<TurbulenceBox, String> {
 
 use wakesteer_sim::progress::bar;
 
-fn run(cli: Cli) -> Result<(), String> {
-    match cli.command {
-        Command::Run {
+impl RunArgs {
+    fn run(self) -> Result<(), String> {
+        let RunArgs {
             yaw,
             duration,
             spacing_d,
@@ -322,187 +355,202 @@ fn run(cli: Cli) -> Result<(), String> {
             inflow,
             out,
             plot,
-        } => {
-            let surrogate = surrogate
-                .map(|p| wakesteer_sim::loads::surrogate::DelSurrogate::open(&p))
-                .transpose()?;
-            let mut cfg = FarmConfig::paper(spacing_d);
-            cfg.turbines_xy_m = FarmConfig::inline_row(yaw.len(), spacing_d);
-            cfg.ws_ms = inflow.ws;
-            cfg.ti = inflow.ti;
-            cfg.dt_s = dt;
-            cfg.wake = wake;
-            let check = || -> Result<(), validate::InvalidInput> {
-                validate::positive_time("--dt", dt)?;
-                validate::positive_time("--duration", duration)?;
-                validate::spacing_d("--spacing-d", spacing_d)?;
-                validate::yaw_offsets("--yaw", &yaw, cfg.yaw_limit_deg)
-            };
-            check().map_err(|e| e.to_string())?;
-            let turb = load_inflow(&inflow)?.shared();
-            let models = Arc::new(FarmModels::new(&cfg, inflow.seed));
-            let mut farm = Farm::new(cfg, turb, models);
-            if start_yawed {
-                farm.reset_yaw_to(&yaw);
-            }
-            farm.set_yaw_setpoints(&yaw);
-            let mut w = std::io::BufWriter::new(
-                std::fs::File::create(&out).map_err(|e| format!("{}: {e}", out.display()))?,
-            );
-            let steps = (duration / dt).round() as u64;
-            let pb = bar(steps, "simulating");
-            let outputs = wakesteer_sim::run::RunOutputs {
-                surrogate: surrogate.as_ref(),
-                loads,
-            };
-            let summary =
-                wakesteer_sim::run::run_farm(&mut farm, steps, &outputs, &mut w, || pb.inc(1))
-                    .map_err(|e| format!("{}: {e}", out.display()))?;
-            pb.finish_and_clear();
-            let list = |v: &[f64]| {
-                v.iter()
-                    .map(|x| format!("{x:.1}"))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            };
-            println!(
-                "wrote {} ({} steps); mean power per turbine [kW]: {}",
-                out.display(),
-                steps,
-                list(&summary.mean_power_kw)
-            );
-            if let Some(d) = &summary.mean_del_estimate_knm {
-                println!(
-                    "mean surrogate DEL estimate from t = 600 s [kNm]: {}",
-                    list(d)
-                );
-            }
-            if let Some(d) = &summary.del_rainflow_last_600s_knm {
-                println!(
-                    "rainflow DEL of the blade-root flapwise moment, last 600 s [kNm]: {}",
-                    list(d)
-                );
-            }
-            let series = summary.series;
-            if let Some(p) = plot {
-                wakesteer_sim::plot::power_yaw_png(&p, &series)
-                    .map_err(|e| format!("plot: {e}"))?;
-                println!("wrote {}", p.display());
-            }
-            Ok(())
+        } = self;
+        let surrogate = surrogate
+            .map(|p| wakesteer_sim::loads::surrogate::DelSurrogate::open(&p))
+            .transpose()?;
+        let mut cfg = FarmConfig::paper(spacing_d);
+        cfg.turbines_xy_m = FarmConfig::inline_row(yaw.len(), spacing_d);
+        cfg.ws_ms = inflow.ws;
+        cfg.ti = inflow.ti;
+        cfg.dt_s = dt;
+        cfg.wake = wake;
+        let check = || -> Result<(), validate::InvalidInput> {
+            validate::positive_time("--dt", dt)?;
+            validate::positive_time("--duration", duration)?;
+            validate::spacing_d("--spacing-d", spacing_d)?;
+            validate::yaw_offsets("--yaw", &yaw, cfg.yaw_limit_deg)
+        };
+        check().map_err(|e| e.to_string())?;
+        let turb = load_inflow(&inflow)?.shared();
+        let models = Arc::new(FarmModels::new(&cfg, inflow.seed));
+        let mut farm = Farm::new(cfg, turb, models);
+        if start_yawed {
+            farm.reset_yaw_to(&yaw);
         }
-        Command::Boxes {
+        farm.set_yaw_setpoints(&yaw);
+        let mut w = std::io::BufWriter::new(
+            std::fs::File::create(&out).map_err(|e| format!("{}: {e}", out.display()))?,
+        );
+        let steps = (duration / dt).round() as u64;
+        let pb = bar(steps, "simulating");
+        let outputs = wakesteer_sim::run::RunOutputs {
+            surrogate: surrogate.as_ref(),
+            loads,
+        };
+        let summary =
+            wakesteer_sim::run::run_farm(&mut farm, steps, &outputs, &mut w, || pb.inc(1))
+                .map_err(|e| format!("{}: {e}", out.display()))?;
+        pb.finish_and_clear();
+        let list = |v: &[f64]| {
+            v.iter()
+                .map(|x| format!("{x:.1}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        println!(
+            "wrote {} ({} steps); mean power per turbine [kW]: {}",
+            out.display(),
+            steps,
+            list(&summary.mean_power_kw)
+        );
+        if let Some(d) = &summary.mean_del_estimate_knm {
+            println!(
+                "mean surrogate DEL estimate from t = 600 s [kNm]: {}",
+                list(d)
+            );
+        }
+        if let Some(d) = &summary.del_rainflow_last_600s_knm {
+            println!(
+                "rainflow DEL of the blade-root flapwise moment, last 600 s [kNm]: {}",
+                list(d)
+            );
+        }
+        let series = summary.series;
+        if let Some(p) = plot {
+            wakesteer_sim::plot::power_yaw_png(&p, &series).map_err(|e| format!("plot: {e}"))?;
+            println!("wrote {}", p.display());
+        }
+        Ok(())
+    }
+}
+
+impl BoxesArgs {
+    fn run(self) -> Result<(), String> {
+        let BoxesArgs {
             count,
             seed,
             out,
             grid,
             ws,
             ti,
-        } => {
-            let spec = BoxSpec {
-                grid: grid.box_grid()?,
-                mann: MannParams::default(),
-                ti,
-                ws_ms: ws,
-            };
-            let pb = bar(count as u64, "boxes");
-            let (mut made, mut reused) = (0, 0);
-            for k in 0..count as u64 {
-                let (_, generated) =
-                    pool::get_or_generate(&out, &spec, seed + k).map_err(|e| e.to_string())?;
-                if generated {
-                    made += 1
-                } else {
-                    reused += 1
-                }
-                pb.inc(1);
+        } = self;
+        let spec = BoxSpec {
+            grid: grid.box_grid()?,
+            mann: MannParams::default(),
+            ti,
+            ws_ms: ws,
+        };
+        let pb = bar(count as u64, "boxes");
+        let (mut made, mut reused) = (0, 0);
+        for k in 0..count as u64 {
+            let (_, generated) =
+                pool::get_or_generate(&out, &spec, seed + k).map_err(|e| e.to_string())?;
+            if generated {
+                made += 1
+            } else {
+                reused += 1
             }
-            pb.finish_and_clear();
-            println!("{}: {made} generated, {reused} reused", out.display());
-            Ok(())
+            pb.inc(1);
         }
-        Command::LoadsDataset {
+        pb.finish_and_clear();
+        println!("{}: {made} generated, {reused} reused", out.display());
+        Ok(())
+    }
+}
+
+impl LoadsDatasetArgs {
+    fn run(self) -> Result<(), String> {
+        let LoadsDatasetArgs {
             cases,
             seed,
             boxes,
             threads,
             out,
-        } => {
-            use wakesteer_sim::loads::cases::BaseBoxes;
-            use wakesteer_sim::loads::farm_cases::{
-                random_farm_cases, simulate_farm_case, FARM_CSV_HEADER,
-            };
-            if boxes == 0 || cases == 0 {
-                return Err("--cases and --boxes must be > 0".into());
-            }
-            let pb = bar(boxes as u64, "base boxes");
-            let base = BaseBoxes::generate_on(
-                wakesteer_sim::loads::farm_cases::farm_case_grid(),
-                boxes,
-                seed,
-            );
-            pb.finish_and_clear();
-            let box_ids: Vec<usize> = (0..boxes).collect();
-            let list = random_farm_cases(cases, seed, &box_ids);
-            let pb = bar(cases as u64, "farm load cases");
-            let rows = wakesteer_sim::parallel::map_in_order(&list, threads, |case| {
-                let text: Vec<String> = simulate_farm_case(case, &base)
-                    .iter()
-                    .map(|r| r.csv_row(case))
-                    .collect();
-                pb.inc(1);
-                text.join("\n")
-            });
-            pb.finish_and_clear();
-            let mut text = String::from(FARM_CSV_HEADER);
-            text.push('\n');
-            let mut n_rows = 0;
-            for r in rows {
-                n_rows += r.lines().count();
-                text.push_str(&r);
-                text.push('\n');
-            }
-            std::fs::write(&out, text).map_err(|e| format!("{}: {e}", out.display()))?;
-            println!(
-                "wrote {} ({cases} farm cases, {n_rows} turbine-windows, {boxes} boxes)",
-                out.display()
-            );
-            Ok(())
+        } = self;
+        use wakesteer_sim::loads::cases::BaseBoxes;
+        use wakesteer_sim::loads::farm_cases::{
+            random_farm_cases, simulate_farm_case, FARM_CSV_HEADER,
+        };
+        if boxes == 0 || cases == 0 {
+            return Err("--cases and --boxes must be > 0".into());
         }
-        Command::LoadsCase {
+        let pb = bar(boxes as u64, "base boxes");
+        let base = BaseBoxes::generate_on(
+            wakesteer_sim::loads::farm_cases::farm_case_grid(),
+            boxes,
+            seed,
+        );
+        pb.finish_and_clear();
+        let box_ids: Vec<usize> = (0..boxes).collect();
+        let list = random_farm_cases(cases, seed, &box_ids);
+        let pb = bar(cases as u64, "farm load cases");
+        let rows = wakesteer_sim::parallel::map_in_order(&list, threads, |case| {
+            let text: Vec<String> = simulate_farm_case(case, &base)
+                .iter()
+                .map(|r| r.csv_row(case))
+                .collect();
+            pb.inc(1);
+            text.join("\n")
+        });
+        pb.finish_and_clear();
+        let mut text = String::from(FARM_CSV_HEADER);
+        text.push('\n');
+        let mut n_rows = 0;
+        for r in rows {
+            n_rows += r.lines().count();
+            text.push_str(&r);
+            text.push('\n');
+        }
+        std::fs::write(&out, text).map_err(|e| format!("{}: {e}", out.display()))?;
+        println!(
+            "wrote {} ({cases} farm cases, {n_rows} turbine-windows, {boxes} boxes)",
+            out.display()
+        );
+        Ok(())
+    }
+}
+
+impl LoadsCaseArgs {
+    fn run(self) -> Result<(), String> {
+        let LoadsCaseArgs {
             ws,
             ti,
             yaw,
             upstream,
             boxes,
-        } => {
-            use wakesteer_sim::loads::cases::{simulate, BaseBoxes, LoadCase, CSV_HEADER};
-            let up = match upstream.as_deref() {
-                None => None,
-                Some([a, b, c]) => Some((*a, *b, *c)),
-                Some(_) => return Err("--upstream needs spacing_d,offset_d,yaw_deg".into()),
-            };
-            let base = BaseBoxes::generate(boxes, 1);
-            println!("{CSV_HEADER}");
-            for &w in &ws {
-                for &t in &ti {
-                    for &y in &yaw {
-                        for b in 0..boxes as u64 {
-                            let case = LoadCase {
-                                ws_ms: w,
-                                ti: t,
-                                yaw_deg: y,
-                                upstream: up,
-                                box_seed: b,
-                            };
-                            println!("{}", simulate(&case, &base).csv_row());
-                        }
+        } = self;
+        use wakesteer_sim::loads::cases::{simulate, BaseBoxes, LoadCase, CSV_HEADER};
+        let up = match upstream.as_deref() {
+            None => None,
+            Some([a, b, c]) => Some((*a, *b, *c)),
+            Some(_) => return Err("--upstream needs spacing_d,offset_d,yaw_deg".into()),
+        };
+        let base = BaseBoxes::generate(boxes, 1);
+        println!("{CSV_HEADER}");
+        for &w in &ws {
+            for &t in &ti {
+                for &y in &yaw {
+                    for b in 0..boxes as u64 {
+                        let case = LoadCase {
+                            ws_ms: w,
+                            ti: t,
+                            yaw_deg: y,
+                            upstream: up,
+                            box_seed: b,
+                        };
+                        println!("{}", simulate(&case, &base).csv_row());
                     }
                 }
             }
-            Ok(())
         }
-        Command::SurrogateCheck {
+        Ok(())
+    }
+}
+
+impl SurrogateCheckArgs {
+    fn run(self) -> Result<(), String> {
+        let SurrogateCheckArgs {
             surrogate,
             conditions,
             boxes,
@@ -518,157 +566,175 @@ fn run(cli: Cli) -> Result<(), String> {
             rows_boxes,
             rows_every,
             from_rows,
-        } => {
-            use wakesteer_sim::loads::check::{default_settings, run_check, CheckCondition};
-            let sur = wakesteer_sim::loads::surrogate::DelSurrogate::open(&surrogate)?;
-            if let Some(rows) = from_rows {
-                let text = std::fs::read_to_string(&rows)
-                    .map_err(|e| format!("{}: {e}", rows.display()))?;
-                let (stats, _) = wakesteer_sim::loads::check::agreement_from_rows(&text, &sur)?;
-                for ((ws, ti), s) in stats {
-                    println!(
-                        "{ws} m/s, TI {ti}: Delta |surrogate - rainflow| mean {:.2} pp, worst {:.2} pp; per-turbine mean DEL worst {:.1} %",
-                        s.mean_abs_diff_pp, s.worst_abs_diff_pp, s.worst_del_pct
-                    );
-                }
-                return Ok(());
+        } = self;
+        use wakesteer_sim::loads::check::{default_settings, run_check, CheckCondition};
+        let sur = wakesteer_sim::loads::surrogate::DelSurrogate::open(&surrogate)?;
+        if let Some(rows) = from_rows {
+            let text =
+                std::fs::read_to_string(&rows).map_err(|e| format!("{}: {e}", rows.display()))?;
+            let (stats, _) = wakesteer_sim::loads::check::agreement_from_rows(&text, &sur)?;
+            for ((ws, ti), s) in stats {
+                println!(
+                    "{ws} m/s, TI {ti}: Delta |surrogate - rainflow| mean {:.2} pp, worst {:.2} pp; per-turbine mean DEL worst {:.1} %",
+                    s.mean_abs_diff_pp, s.worst_abs_diff_pp, s.worst_del_pct
+                );
             }
-            let conds: Vec<CheckCondition> = conditions
-                .iter()
-                .map(|c| {
-                    let (a, b) = c
-                        .split_once(':')
-                        .ok_or(format!("--conditions: '{c}' is not ws:ti"))?;
-                    Ok(CheckCondition {
-                        ws_ms: a
-                            .parse()
-                            .map_err(|_| format!("--conditions: bad ws in '{c}'"))?,
-                        ti: b
-                            .parse()
-                            .map_err(|_| format!("--conditions: bad ti in '{c}'"))?,
-                    })
+            return Ok(());
+        }
+        let conds: Vec<CheckCondition> = conditions
+            .iter()
+            .map(|c| {
+                let (a, b) = c
+                    .split_once(':')
+                    .ok_or(format!("--conditions: '{c}' is not ws:ti"))?;
+                Ok(CheckCondition {
+                    ws_ms: a
+                        .parse()
+                        .map_err(|_| format!("--conditions: bad ws in '{c}'"))?,
+                    ti: b
+                        .parse()
+                        .map_err(|_| format!("--conditions: bad ti in '{c}'"))?,
                 })
-                .collect::<Result<_, String>>()?;
-            let seeds: Vec<u64> = (0..boxes as u64).map(|k| box_seed + k).collect();
-            let open = |c: CheckCondition, seed: u64| {
-                pool::get_or_generate(&cache, &BoxSpec::paper(c.ws_ms, c.ti), seed)
-                    .map(|(b, _)| b.shared())
-                    .map_err(|e| e.to_string())
-            };
-            let pb = bar((conds.len() * boxes) as u64, "boxes checked");
-            let settings = default_settings();
-            let report = run_check(
-                &conds,
-                &seeds,
-                &open,
-                &sur,
-                &settings,
-                duration,
-                analysis_from,
-                threads,
-                &|| pb.inc(1),
+            })
+            .collect::<Result<_, String>>()?;
+        let seeds: Vec<u64> = (0..boxes as u64).map(|k| box_seed + k).collect();
+        let open = |c: CheckCondition, seed: u64| {
+            pool::get_or_generate(&cache, &BoxSpec::paper(c.ws_ms, c.ti), seed)
+                .map(|(b, _)| b.shared())
+                .map_err(|e| e.to_string())
+        };
+        let pb = bar((conds.len() * boxes) as u64, "boxes checked");
+        let settings = default_settings();
+        let report = run_check(
+            &conds,
+            &seeds,
+            &open,
+            &sur,
+            &settings,
+            duration,
+            analysis_from,
+            threads,
+            &|| pb.inc(1),
+        )?;
+        pb.finish_and_clear();
+        let md = report.markdown();
+        println!("{md}");
+        std::fs::write(&out, report.csv()).map_err(|e| format!("{}: {e}", out.display()))?;
+        if let Some(p) = md_out {
+            std::fs::write(&p, &md).map_err(|e| format!("{}: {e}", p.display()))?;
+        }
+        if let Some(p) = rows_out {
+            std::fs::write(&p, report.recorded_rows(rows_boxes, rows_every))
+                .map_err(|e| format!("{}: {e}", p.display()))?;
+        }
+        if let Some(p) = plot {
+            use wakesteer_sim::plot::{scatter_png, ScatterPanel};
+            let label = |c: &CheckCondition| format!("{} m/s, TI {:.0} %", c.ws_ms, c.ti * 100.0);
+            let deltas = report
+                .conditions
+                .iter()
+                .map(|(c, _, r, _)| {
+                    (
+                        label(c),
+                        r.iter()
+                            .map(|x| (x.delta_rainflow, x.delta_surrogate))
+                            .collect(),
+                    )
+                })
+                .collect();
+            let dels = report
+                .conditions
+                .iter()
+                .map(|(c, b, r, _)| {
+                    let mut pts: Vec<(f64, f64)> =
+                        b.0.iter().copied().zip(b.1.iter().copied()).collect();
+                    for x in r {
+                        pts.extend(
+                            x.del_rainflow
+                                .iter()
+                                .copied()
+                                .zip(x.del_surrogate.iter().copied()),
+                        );
+                    }
+                    (label(c), pts)
+                })
+                .collect();
+            scatter_png(
+                &p,
+                &[
+                    ScatterPanel {
+                        title: "run-mean max-to-max Delta (band: +-4 pp)",
+                        x_label: "Delta from sliding-window rainflow DEL [pp]",
+                        y_label: "Delta from the surrogate [pp]",
+                        series: deltas,
+                        band: 4.0,
+                        relative_band: false,
+                        identity: true,
+                        vlines: vec![],
+                    },
+                    ScatterPanel {
+                        title: "per-turbine mean DEL (band: +-10 %)",
+                        x_label: "rainflow DEL [kNm]",
+                        y_label: "surrogate DEL [kNm]",
+                        series: dels,
+                        band: 0.10,
+                        relative_band: true,
+                        identity: true,
+                        vlines: vec![],
+                    },
+                ],
             )?;
-            pb.finish_and_clear();
-            let md = report.markdown();
-            println!("{md}");
-            std::fs::write(&out, report.csv()).map_err(|e| format!("{}: {e}", out.display()))?;
-            if let Some(p) = md_out {
-                std::fs::write(&p, &md).map_err(|e| format!("{}: {e}", p.display()))?;
-            }
-            if let Some(p) = rows_out {
-                std::fs::write(&p, report.recorded_rows(rows_boxes, rows_every))
-                    .map_err(|e| format!("{}: {e}", p.display()))?;
-            }
-            if let Some(p) = plot {
-                use wakesteer_sim::plot::{scatter_png, ScatterPanel};
-                let label =
-                    |c: &CheckCondition| format!("{} m/s, TI {:.0} %", c.ws_ms, c.ti * 100.0);
-                let deltas = report
-                    .conditions
-                    .iter()
-                    .map(|(c, _, r, _)| {
-                        (
-                            label(c),
-                            r.iter()
-                                .map(|x| (x.delta_rainflow, x.delta_surrogate))
-                                .collect(),
-                        )
-                    })
-                    .collect();
-                let dels = report
-                    .conditions
-                    .iter()
-                    .map(|(c, b, r, _)| {
-                        let mut pts: Vec<(f64, f64)> =
-                            b.0.iter().copied().zip(b.1.iter().copied()).collect();
-                        for x in r {
-                            pts.extend(
-                                x.del_rainflow
-                                    .iter()
-                                    .copied()
-                                    .zip(x.del_surrogate.iter().copied()),
-                            );
-                        }
-                        (label(c), pts)
-                    })
-                    .collect();
-                scatter_png(
-                    &p,
-                    &[
-                        ScatterPanel {
-                            title: "run-mean max-to-max Delta (band: +-4 pp)",
-                            x_label: "Delta from sliding-window rainflow DEL [pp]",
-                            y_label: "Delta from the surrogate [pp]",
-                            series: deltas,
-                            band: 4.0,
-                            relative_band: false,
-                            identity: true,
-                            vlines: vec![],
-                        },
-                        ScatterPanel {
-                            title: "per-turbine mean DEL (band: +-10 %)",
-                            x_label: "rainflow DEL [kNm]",
-                            y_label: "surrogate DEL [kNm]",
-                            series: dels,
-                            band: 0.10,
-                            relative_band: true,
-                            identity: true,
-                            vlines: vec![],
-                        },
-                    ],
-                )?;
-                println!("wrote {}", p.display());
-            }
-            println!("wrote {}", out.display());
-            Ok(())
+            println!("wrote {}", p.display());
         }
-        Command::Hawc2Export { inflow, out } => {
-            let b = load_inflow(&inflow)?;
-            let paths = b.export_hawc2(&out, "").map_err(|e| e.to_string())?;
-            let g = b.grid();
-            println!(
-                "wrote {} ({}x{}x{}, spacing {},{},{} m)",
-                paths.map(|p| p.display().to_string()).join(", "),
-                g.nx,
-                g.ny,
-                g.nz,
-                g.dx,
-                g.dy,
-                g.dz
-            );
-            Ok(())
-        }
-        Command::Bench {
+        println!("wrote {}", out.display());
+        Ok(())
+    }
+}
+
+impl Hawc2ExportArgs {
+    fn run(self) -> Result<(), String> {
+        let Hawc2ExportArgs { inflow, out } = self;
+        let b = load_inflow(&inflow)?;
+        let paths = b.export_hawc2(&out, "").map_err(|e| e.to_string())?;
+        let g = b.grid();
+        println!(
+            "wrote {} ({}x{}x{}, spacing {},{},{} m)",
+            paths.map(|p| p.display().to_string()).join(", "),
+            g.nx,
+            g.ny,
+            g.nz,
+            g.dx,
+            g.dy,
+            g.dz
+        );
+        Ok(())
+    }
+}
+
+impl BenchArgs {
+    fn run(self) -> Result<(), String> {
+        let BenchArgs {
             duration,
             no_box_gen,
             surrogate,
-        } => {
-            let s = surrogate
-                .map(|p| wakesteer_sim::loads::surrogate::DelSurrogate::open(&p))
-                .transpose()?;
-            wakesteer_sim::bench::run(duration, !no_box_gen, s.as_ref());
-            Ok(())
-        }
+        } = self;
+        let s = surrogate
+            .map(|p| wakesteer_sim::loads::surrogate::DelSurrogate::open(&p))
+            .transpose()?;
+        wakesteer_sim::bench::run(duration, !no_box_gen, s.as_ref());
+        Ok(())
+    }
+}
+
+fn run(cli: Cli) -> Result<(), String> {
+    match cli.command {
+        Command::Run(a) => a.run(),
+        Command::Boxes(a) => a.run(),
+        Command::LoadsDataset(a) => a.run(),
+        Command::LoadsCase(a) => a.run(),
+        Command::SurrogateCheck(a) => a.run(),
+        Command::Hawc2Export(a) => a.run(),
+        Command::Bench(a) => a.run(),
     }
 }
 

@@ -1,7 +1,9 @@
 //! `sim bench`: simulated seconds per CPU-second for the paper case (one farm, and agents'
 //! farm + baseline farm in lock-step), and the Mann box generation time, measured with the
-//! thread's CPU clock in one run and compared with the reference Python solver's
-//! 0.12 CPU-s per simulated second (DYNAMIKS, measured here; see docs/validation.md).
+//! thread's CPU clock in one run, and set against a *recorded* cost of the reference Python
+//! solver (DYNAMIKS 0.0.7, one thread, reading powers every step: 0.035-0.044 CPU-s per
+//! simulated second on a machine of this kind, issue 11). It is not measured in this run, and
+//! the printout says so; running DYNAMIKS side by side is issue 11's work.
 
 use crate::pool::BoxSpec;
 use crate::{Farm, FarmConfig, FarmModels};
@@ -18,8 +20,10 @@ pub fn thread_cpu_s() -> f64 {
     ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
 }
 
-/// Reference solver cost, CPU-s per simulated second (DYNAMIKS, paper case, dt = 1 s).
-pub const REFERENCE_CPU_S_PER_SIM_S: f64 = 0.12;
+/// Recorded reference solver cost, CPU-s per simulated second (DYNAMIKS 0.0.7, paper case,
+/// dt = 1 s, one thread, powers read every step), lowest and highest of the runs recorded.
+/// The earlier 0.12 came from the validation runs' wall clock and overstated the ratio ~3x.
+pub const REFERENCE_CPU_S_PER_SIM_S: (f64, f64) = (0.035, 0.044);
 
 /// Run the benchmark and print a report; with a surrogate, also time one DEL evaluation
 /// (the sector features of one turbine through the 9-64-64-1 network).
@@ -72,11 +76,13 @@ pub fn run(
     if box_gen {
         println!("  Mann box 4096x64x64 generation: {gen_cpu:.2} CPU-s on the main thread, {gen_wall:.2} s wall (FFTs on 3 threads)");
     }
-    println!("  one farm:                  {:>8.1} us CPU per simulated second  ({:.0}x faster than the reference {} CPU-s/s)", one * 1e6, REFERENCE_CPU_S_PER_SIM_S / one, REFERENCE_CPU_S_PER_SIM_S);
+    let (lo, hi) = REFERENCE_CPU_S_PER_SIM_S;
+    println!("  one farm:                  {:>8.1} us CPU per simulated second  ({:.0}-{:.0}x faster than DYNAMIKS' recorded {lo}-{hi} CPU-s/s; not measured in this run)", one * 1e6, lo / one, hi / one);
     println!(
-        "  agents' + baseline farm:   {:>8.1} us CPU per simulated second  ({:.0}x)",
+        "  agents' + baseline farm:   {:>8.1} us CPU per simulated second  ({:.0}-{:.0}x against one DYNAMIKS farm)",
         two * 1e6,
-        REFERENCE_CPU_S_PER_SIM_S / two
+        lo / two,
+        hi / two
     );
     println!(
         "  simulated seconds per CPU-second: one farm {:.0}, two farms {:.0}",

@@ -4,12 +4,14 @@
 //! leaves this crate is one the turbine accepts. See `docs/blob-format.md` for the format.
 
 pub mod aligned;
+pub mod read;
 pub mod summary;
 pub mod synthetic;
 pub mod trace;
 pub mod write;
 
 pub use aligned::AlignedBytes;
+pub use read::{single_turbine_blob, spec_of};
 pub use summary::summary;
 pub use wakesteer_runtime as runtime;
 pub use wakesteer_runtime::blob::{ActionMode, BlobHeader, Provenance};

@@ -179,6 +179,10 @@ struct ExportArgs {
     /// Output file.
     #[arg(long, default_value = "policy.bin")]
     out: PathBuf,
+    /// Only this turbine's actor (what one turbine controller needs; the header still
+    /// records the farm size). Default: every actor.
+    #[arg(long)]
+    turbine: Option<u8>,
 }
 
 /// Validate a policy blob and print its summary (non-zero exit if it is rejected).
@@ -519,29 +523,35 @@ impl ExportArgs {
             run,
             seed,
             out,
+            turbine,
         } = self;
-        if !is_synthetic {
+        let (full, from) = if is_synthetic {
+            let spec = synthetic::paper_synthetic_policy(seed);
+            (build_blob(&spec).map_err(|e| e.to_string())?, None)
+        } else {
             let run = resolve_run(run)?;
             let bytes = AlignedBytes::read(run.join("policy.bin"))
                 .map_err(|e| format!("{}: {e}", run.display()))?;
-            let policy = Policy::from_bytes(bytes.as_bytes())
-                .map_err(|e| format!("{}: {e}", run.display()))?;
-            std::fs::write(&out, bytes.as_bytes())
-                .map_err(|e| format!("cannot write {}: {e}", out.display()))?;
-            print!(
-                "wrote {} from {}\n{}",
-                out.display(),
-                run.display(),
-                summary(&policy, bytes.as_bytes().len())
-            );
-            return Ok(());
-        }
-        let spec = synthetic::paper_synthetic_policy(seed);
-        let blob = build_blob(&spec).map_err(|e| e.to_string())?;
+            Policy::from_bytes(bytes.as_bytes()).map_err(|e| format!("{}: {e}", run.display()))?;
+            (bytes.as_bytes().to_vec(), Some(run))
+        };
+        let blob = match turbine {
+            None => full,
+            Some(t) => {
+                let aligned = AlignedBytes::new(&full);
+                let policy = Policy::from_bytes(aligned.as_bytes()).map_err(|e| e.to_string())?;
+                wakesteer_export::single_turbine_blob(&policy, t).map_err(|e| e.to_string())?
+            }
+        };
         std::fs::write(&out, &blob).map_err(|e| format!("cannot write {}: {e}", out.display()))?;
         let aligned = AlignedBytes::new(&blob);
         let policy = Policy::from_bytes(aligned.as_bytes()).map_err(|e| e.to_string())?;
-        print!("wrote {}\n{}", out.display(), summary(&policy, blob.len()));
+        let from = from.map_or(String::new(), |r| format!(" from {}", r.display()));
+        print!(
+            "wrote {}{from}\n{}",
+            out.display(),
+            summary(&policy, blob.len())
+        );
         Ok(())
     }
 }

@@ -270,16 +270,7 @@ impl Config {
     pub fn validate(&self) -> Result<(), String> {
         let e = &self.env;
         // The physical inputs: the simulator's own checks, named by their config keys.
-        let [nx, ny, nz] = e.box_grid;
-        let [dx, dy, dz] = e.box_spacing_m;
-        let grid = wakesteer_sim::BoxGrid {
-            nx,
-            ny,
-            nz,
-            dx,
-            dy,
-            dz,
-        };
+        let grid = crate::train::box_spec(self).grid;
         let physical = || -> Result<(), wakesteer_sim::validate::InvalidInput> {
             use wakesteer_sim::validate as v;
             v::wind_speed("env.ws_ms", e.ws_ms)?;

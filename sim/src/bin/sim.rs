@@ -435,6 +435,8 @@ impl BoxesArgs {
             ws,
             ti,
         } = self;
+        validate::wind_speed("--ws", ws).map_err(|e| e.to_string())?;
+        validate::turbulence_intensity("--ti", ti).map_err(|e| e.to_string())?;
         let spec = BoxSpec {
             grid: grid.box_grid()?,
             mann: MannParams::default(),

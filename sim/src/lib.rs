@@ -11,6 +11,7 @@
 
 pub mod bench;
 pub mod farm;
+pub mod layout;
 pub mod loads;
 pub mod mann;
 pub mod parallel;

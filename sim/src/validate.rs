@@ -93,6 +93,15 @@ pub fn yaw_offsets(input: &str, yaw_deg: &[f64], limit_deg: f64) -> Result<(), I
     }
 }
 
+/// A meteorological wind direction, deg, in [0, 360].
+pub fn wind_direction(input: &str, wd_deg: f64) -> Result<(), InvalidInput> {
+    if (0.0..=360.0).contains(&wd_deg) {
+        Ok(())
+    } else {
+        Err(bad(input, wd_deg, "expected a direction in [0, 360] deg"))
+    }
+}
+
 /// A positive, finite time, s.
 pub fn positive_time(input: &str, t_s: f64) -> Result<(), InvalidInput> {
     if t_s > 0.0 && t_s.is_finite() {

@@ -114,6 +114,12 @@ pub struct EnvConfig {
     pub warmup_steps: usize,
     /// The reward's DEL estimator.
     pub del_estimator: DelEstimator,
+    /// Layout: `"row"` (an inline row of `n_turbines` at `spacing_d`), a preset (`"row3"`,
+    /// `"lillgrund"`) or a CSV file of `x_m,y_m` in a fixed frame; its turbine count must be
+    /// `n_turbines`.
+    pub layout: String,
+    /// Meteorological wind direction, deg (the layout is turned into the wind frame).
+    pub wd_deg: f64,
     /// The wake model's parts (`[env.wake]`: deficit, deflection, superposition,
     /// added_turbulence, rotor_average; defaults: the paper's set-up).
     pub wake: wakesteer_sim::WakeModels,
@@ -143,6 +149,8 @@ impl Default for EnvConfig {
             reset_interval: 1000,
             warmup_steps: 30,
             del_estimator: DelEstimator::Surrogate,
+            layout: "row".into(),
+            wd_deg: 270.0,
             wake: wakesteer_sim::WakeModels::default(),
         }
     }
@@ -278,9 +286,21 @@ impl Config {
             v::spacing_d("env.spacing_d", e.spacing_d)?;
             v::positive_time("env.sim_dt_s", e.sim_dt_s)?;
             v::positive_time("env.yaw_rate_deg_s", e.yaw_rate_deg_s)?;
+            v::wind_direction("env.wd_deg", e.wd_deg)?;
             v::box_grid("env.box_grid", "env.box_spacing_m", &grid)
         };
         physical().map_err(|x| format!("config: {x}"))?;
+        if e.layout != "row" {
+            let n = wakesteer_sim::layout::load("env.layout", &e.layout)
+                .map_err(|x| format!("config: {x}"))?
+                .len();
+            if n != e.n_turbines {
+                return Err(format!(
+                    "config: env.layout = {:?} has {n} turbines but env.n_turbines = {}",
+                    e.layout, e.n_turbines
+                ));
+            }
+        }
         if !(e.yaw_limit_deg > 0.0 && e.yaw_limit_deg <= 90.0) {
             return Err(format!(
                 "config: env.yaw_limit_deg = {}: expected (0, 90] deg",
@@ -357,6 +377,22 @@ mod tests {
         assert!(e.contains("magic") || e.contains("deflection"), "{e}");
         let e = Config::from_toml("[env.wake]\ndeflexion = \"jimenez\"").unwrap_err();
         assert!(e.contains("deflexion"), "{e}");
+        // A layout preset in the wind frame: row3 at 270 deg is the default row bit for bit.
+        let r = Config::from_toml("[env]\nlayout = \"row3\"\nwd_deg = 270.0").unwrap();
+        assert_eq!(
+            crate::env::farm_config(&r.env).turbines_xy_m,
+            crate::env::farm_config(&Config::default().env).turbines_xy_m
+        );
+        let turned = Config::from_toml("[env]\nlayout = \"row3\"\nwd_deg = 0.0").unwrap();
+        let f = crate::env::farm_config(&turned.env);
+        assert_eq!(f.wd_deg, 0.0);
+        assert!(
+            f.turbines_xy_m.iter().all(|p| p.0 == 0.0),
+            "a west-east row across a north wind"
+        );
+        assert!(Config::from_toml("[env]\nwd_deg = 400")
+            .unwrap_err()
+            .contains("env.wd_deg"));
         // The paper config spells out the defaults.
         let paper = concat!(env!("CARGO_MANIFEST_DIR"), "/../configs/paper.toml");
         let (p, _) = Config::load(std::path::Path::new(paper)).unwrap();

@@ -53,7 +53,15 @@ pub fn setpoint_for(header: &BlobHeader, a: f32, current_deg: f64) -> f64 {
 /// The farm config of the environment.
 pub fn farm_config(cfg: &EnvConfig) -> FarmConfig {
     let mut f = FarmConfig::paper(cfg.spacing_d);
-    f.turbines_xy_m = FarmConfig::inline_row(cfg.n_turbines, cfg.spacing_d);
+    f.turbines_xy_m = match cfg.layout.as_str() {
+        "row" => FarmConfig::inline_row(cfg.n_turbines, cfg.spacing_d),
+        // Validated with the config (`Config::validate`); an unreadable file here falls back
+        // to the row so that the environment never panics.
+        spec => wakesteer_sim::layout::load("env.layout", spec)
+            .map(|fixed| wakesteer_sim::layout::to_wind_frame(&fixed, cfg.wd_deg))
+            .unwrap_or_else(|_| FarmConfig::inline_row(cfg.n_turbines, cfg.spacing_d)),
+    };
+    f.wd_deg = cfg.wd_deg;
     f.wake = cfg.wake;
     f.ws_ms = cfg.ws_ms;
     f.ti = cfg.ti;

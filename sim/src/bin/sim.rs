@@ -9,6 +9,7 @@ use std::process::ExitCode;
 use std::sync::Arc;
 use wakesteer_sim::mann::MannParams;
 use wakesteer_sim::pool::{self, BoxSpec};
+use wakesteer_sim::turbine::ROTOR_DIAMETER_M;
 use wakesteer_sim::validate;
 use wakesteer_sim::{BoxGrid, BoxMeta, Farm, FarmConfig, FarmModels, TurbulenceBox};
 
@@ -112,6 +113,14 @@ struct RunArgs {
     /// Simulator step, s.
     #[arg(long, default_value_t = 1.0)]
     dt: f64,
+    /// Layout: a preset (row3, lillgrund) or a CSV of x_m,y_m in any fixed frame (x east,
+    /// y north, e.g. UTM). Default: an inline row of --yaw's length at --spacing-d.
+    #[arg(long)]
+    layout: Option<String>,
+    /// Meteorological wind direction, deg (the layout is turned into the wind frame; 270
+    /// keeps a west-east row as it is).
+    #[arg(long, default_value_t = 270.0)]
+    wd: f64,
     /// The wake model's parts (each a flag; defaults: the paper's set-up).
     #[command(flatten)]
     wake: wakesteer_sim::wake::WakeModels,
@@ -344,9 +353,11 @@ use wakesteer_sim::progress::bar;
 impl RunArgs {
     fn run(self) -> Result<(), String> {
         let RunArgs {
-            yaw,
+            mut yaw,
             duration,
             spacing_d,
+            layout,
+            wd,
             dt,
             wake,
             start_yawed,
@@ -360,7 +371,25 @@ impl RunArgs {
             .map(|p| wakesteer_sim::loads::surrogate::DelSurrogate::open(&p))
             .transpose()?;
         let mut cfg = FarmConfig::paper(spacing_d);
-        cfg.turbines_xy_m = FarmConfig::inline_row(yaw.len(), spacing_d);
+        cfg.turbines_xy_m = match &layout {
+            None => FarmConfig::inline_row(yaw.len(), spacing_d),
+            Some(l) => {
+                let fixed =
+                    wakesteer_sim::layout::load("--layout", l).map_err(|e| e.to_string())?;
+                wakesteer_sim::layout::to_wind_frame(&fixed, wd)
+            }
+        };
+        let n = cfg.turbines_xy_m.len();
+        if yaw.len() == 1 && n > 1 {
+            yaw = vec![yaw[0]; n];
+        } else if yaw.len() != n {
+            return Err(format!(
+                "--yaw: {} offsets for {n} turbines (give one per turbine, or one for all)",
+                yaw.len()
+            ));
+        }
+        validate::wind_direction("--wd", wd).map_err(|e| e.to_string())?;
+        cfg.wd_deg = wd;
         cfg.ws_ms = inflow.ws;
         cfg.ti = inflow.ti;
         cfg.dt_s = dt;
@@ -373,6 +402,14 @@ impl RunArgs {
         };
         check().map_err(|e| e.to_string())?;
         let turb = load_inflow(&inflow)?.shared();
+        let span = wakesteer_sim::layout::lateral_span_m(&cfg.turbines_xy_m);
+        if span + ROTOR_DIAMETER_M > turb.grid().ly() {
+            eprintln!(
+                "warning: the farm spans {span:.0} m across the wind but the box is {:.0} m wide and periodic: \
+                 turbines farther apart than half the box see copies of the same turbulence (issue 11)",
+                turb.grid().ly()
+            );
+        }
         let models = Arc::new(FarmModels::new(&cfg, inflow.seed));
         let mut farm = Farm::new(cfg, turb, models);
         if start_yawed {

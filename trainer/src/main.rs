@@ -132,6 +132,10 @@ struct ReproduceArgs {
     /// Skip the static-yaw reference search.
     #[arg(long)]
     no_static: bool,
+    /// With --report-only: also run the static-yaw search if it is not cached (it needs no
+    /// training runs; the full study runs it after the last run).
+    #[arg(long)]
+    with_static: bool,
 }
 
 /// Draw a run's training curves (metrics.csv -> training.png).
@@ -309,6 +313,7 @@ impl ReproduceArgs {
             slurm,
             task,
             no_static,
+            with_static,
         } = self;
         use wakesteer_trainer::reproduce;
         if let Some(name) = task {
@@ -344,7 +349,7 @@ impl ReproduceArgs {
                 t0.elapsed().as_secs_f64() / 60.0
             );
         }
-        let pts = reproduce::static_reference(&out, threads, !report_only)?;
+        let pts = reproduce::static_reference(&out, threads, !report_only || with_static)?;
         let report = reproduce::write_report(&out, &pts)?;
         println!("wrote {}", report.display());
         Ok(())

@@ -333,6 +333,47 @@ pub fn prepare_boxes(study: &Study, threads: usize) -> Result<(), String> {
     done.into_iter().collect()
 }
 
+/// `<out>/study.lock`: one orchestrator per study folder at a time (a second one would start
+/// the same runs twice). Holds the owner's host and pid; a lock whose process is gone (a
+/// killed study) is taken over. Removed on drop.
+pub struct StudyLock {
+    path: PathBuf,
+}
+
+fn host_name() -> String {
+    std::fs::read_to_string("/proc/sys/kernel/hostname")
+        .map(|s| s.trim().to_string())
+        .unwrap_or_default()
+}
+
+impl StudyLock {
+    /// Take the lock, or say who holds it.
+    pub fn take(out: &Path) -> Result<Self, String> {
+        let path = out.join("study.lock");
+        if let Ok(text) = std::fs::read_to_string(&path) {
+            let mut it = text.split_whitespace();
+            let (host, pid) = (it.next().unwrap_or(""), it.next().unwrap_or(""));
+            let alive = !pid.is_empty() && Path::new(&format!("/proc/{pid}")).exists();
+            if host == host_name() && alive && pid != std::process::id().to_string() {
+                return Err(format!(
+                    "{} is being run by process {pid} on this machine; wait for it or stop it \
+                     (a killed study leaves a stale lock, which is taken over)",
+                    out.display()
+                ));
+            }
+        }
+        std::fs::write(&path, format!("{} {}\n", host_name(), std::process::id()))
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+        Ok(StudyLock { path })
+    }
+}
+
+impl Drop for StudyLock {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_file(&self.path);
+    }
+}
+
 /// Run every unfinished task of the study in `out`, `jobs` child processes of `exe` at a
 /// time (`exe reproduce --out <out> --task <name> --threads <t>`, log in
 /// `runs/<name>/task.log`). Returns (tasks run, tasks skipped).
@@ -343,6 +384,7 @@ pub fn run_all(
     threads: usize,
 ) -> Result<(usize, usize), String> {
     let study = Study::load(out)?;
+    let _lock = StudyLock::take(out)?;
     let runs = study.runs();
     let pending: Vec<&RunSpec> = runs
         .iter()

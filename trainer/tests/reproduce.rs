@@ -116,6 +116,15 @@ fn study_runs_skips_resumes_and_reports() {
     let attempts = std::fs::read_to_string(b.join("runs/dmax-20_seed-1/trained.toml")).unwrap();
     assert!(attempts.contains("attempts = 2"), "{attempts}");
 
+    // A second orchestrator on the same folder is refused while the first one lives (pid 1
+    // stands for a live process on this host), and a stale lock is taken over.
+    let host = std::fs::read_to_string("/proc/sys/kernel/hostname").unwrap_or_default();
+    std::fs::write(a.join("study.lock"), format!("{} 1\n", host.trim())).unwrap();
+    assert!(run_all(&a, exe, 1, 1).unwrap_err().contains("process 1"));
+    std::fs::write(a.join("study.lock"), format!("{} 999999999\n", host.trim())).unwrap();
+    assert_eq!(run_all(&a, exe, 1, 1).unwrap(), (0, 4));
+    assert!(!a.join("study.lock").exists(), "the lock is released");
+
     // A different plan in the same folder is refused.
     let mut other = study(&cfg_path);
     other.seeds = vec![3];

@@ -875,7 +875,7 @@ pub fn write_report(out: &Path, static_pts: &[StaticPoint]) -> Result<PathBuf, S
             md,
             "**Upper reference: the best static yaw** of the first two turbines on the same box \
              and protocol (third turbine at 0; grid at {} deg over +-{} deg, refined at {} deg \
-             around each objective's best; {} settings simulated; constraint: mean rainflow \
+             within half a coarse step of each objective's best; {} settings simulated; constraint: mean rainflow \
              Delta over the analysis region <= Delta_max):\n\n\
              | constraint | yaw WT0 / WT1 | power gain | Delta rainflow |\n|---|---|---|---|",
             study.static_coarse_deg,

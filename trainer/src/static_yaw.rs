@@ -4,8 +4,8 @@
 //! region from `analysis_from_s`), with and without a limit on the rainflow Delta.
 //!
 //! The search: a grid over [-yaw_limit, yaw_limit] for both turbines at `coarse_deg`, then a
-//! `fine_deg` grid of +-`coarse_deg` around the best point of each objective (unconstrained,
-//! and each Delta_max). Points are independent, so they run on worker threads.
+//! `fine_deg` grid of +-`coarse_deg / 2` around the best point of each objective
+//! (unconstrained, and each Delta_max). Points are independent, so they run on worker threads.
 
 use crate::env::FarmEnv;
 use wakesteer_sim::parallel::map_in_order;
@@ -121,8 +121,11 @@ pub fn search(
     centres.dedup();
     let mut fine: Vec<[f64; 2]> = Vec::new();
     for c in centres {
-        for a in grid(c[0] - s.coarse_deg, c[0] + s.coarse_deg, s.fine_deg) {
-            for b in grid(c[1] - s.coarse_deg, c[1] + s.coarse_deg, s.fine_deg) {
+        // Half a coarse step either side (in whole fine steps): the best point between the
+        // coarse neighbours is inside.
+        let half = (0.5 * s.coarse_deg / s.fine_deg).floor() * s.fine_deg;
+        for a in grid(c[0] - half, c[0] + half, s.fine_deg) {
+            for b in grid(c[1] - half, c[1] + half, s.fine_deg) {
                 let y = [a, b];
                 let inside = a.abs() <= yaw_limit_deg + 1e-9 && b.abs() <= yaw_limit_deg + 1e-9;
                 let seen = points

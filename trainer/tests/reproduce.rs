@@ -125,10 +125,18 @@ fn study_runs_skips_resumes_and_reports() {
     assert_eq!(run_all(&a, exe, 1, 1).unwrap(), (0, 4));
     assert!(!a.join("study.lock").exists(), "the lock is released");
 
-    // A different plan in the same folder is refused.
+    // A different plan in the same folder is refused; the same config written differently
+    // (a comment, a key spelled at its default) is the same plan.
     let mut other = study(&cfg_path);
     other.seeds = vec![3];
     assert!(other.save_or_check(&a).is_err());
+    let mut respelled = study(&cfg_path);
+    respelled.base_config = format!("# a comment\n{}", respelled.base_config);
+    assert!(respelled.save_or_check(&a).is_ok());
+    let mut changed = study(&cfg_path);
+    changed.base_config = changed.base_config.replace("ti = 0.05", "ti = 0.06");
+    assert!(changed.base_config != study(&cfg_path).base_config);
+    assert!(changed.save_or_check(&a).is_err());
 
     // --report-only on runs produced elsewhere (copied): same results, same report tables.
     let c = root.join("copied");

@@ -24,12 +24,32 @@ pub fn preset(name: &str) -> Option<Vec<(f64, f64)>> {
     }
 }
 
+/// A layout CSV that is not `x_m,y_m` rows of finite numbers.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum LayoutError {
+    /// The first line is not `x_m,y_m`.
+    #[error("expected the header x_m,y_m, found {0:?}")]
+    Header(String),
+    /// A row is not two finite numbers.
+    #[error("line {line}: expected two numbers x_m,y_m, found {text:?}")]
+    Row {
+        /// 1-based line number.
+        line: usize,
+        /// The line as read.
+        text: String,
+    },
+    /// A header and no rows.
+    #[error("no turbines")]
+    Empty,
+}
+
 /// Parse `x_m,y_m` rows (a header line first).
-pub fn parse_csv(text: &str) -> Result<Vec<(f64, f64)>, String> {
+pub fn parse_csv(text: &str) -> Result<Vec<(f64, f64)>, LayoutError> {
     let mut lines = text.lines();
     let header = lines.next().unwrap_or_default().trim().to_string();
     if header != "x_m,y_m" {
-        return Err(format!("expected the header x_m,y_m, found {header:?}"));
+        return Err(LayoutError::Header(header));
     }
     let mut out = Vec::new();
     for (k, l) in lines.enumerate().filter(|(_, l)| !l.trim().is_empty()) {
@@ -41,15 +61,15 @@ pub fn parse_csv(text: &str) -> Result<Vec<(f64, f64)>, String> {
         match (v.len(), num(v.first()), num(v.get(1))) {
             (2, Some(x), Some(y)) => out.push((x, y)),
             _ => {
-                return Err(format!(
-                    "line {}: expected two numbers x_m,y_m, found {l:?}",
-                    k + 2
-                ))
+                return Err(LayoutError::Row {
+                    line: k + 2,
+                    text: l.to_string(),
+                })
             }
         }
     }
     if out.is_empty() {
-        return Err("no turbines".into());
+        return Err(LayoutError::Empty);
     }
     Ok(out)
 }
@@ -67,7 +87,7 @@ pub fn load(input: &str, spec: &str) -> Result<Vec<(f64, f64)>, InvalidInput> {
     parse_csv(&text).map_err(|e| InvalidInput {
         input: input.into(),
         value: spec.into(),
-        expected: e,
+        expected: e.to_string(),
     })
 }
 
@@ -154,7 +174,10 @@ mod tests {
             .to_string()
             .contains("--layout"));
         assert!(parse_csv("x,y\n1,2").is_err());
-        assert!(parse_csv("x_m,y_m\n1,two").unwrap_err().contains("line 2"));
-        assert!(parse_csv("x_m,y_m\n").is_err());
+        assert!(matches!(
+            parse_csv("x_m,y_m\n1,two"),
+            Err(LayoutError::Row { line: 2, .. })
+        ));
+        assert_eq!(parse_csv("x_m,y_m\n"), Err(LayoutError::Empty));
     }
 }

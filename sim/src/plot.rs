@@ -2,11 +2,30 @@
 
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
-use std::path::Path;
+use std::path::{Path, PathBuf};
+
+/// Why a figure could not be drawn.
+#[derive(Clone, Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum PlotError {
+    /// No DejaVu Sans on the system.
+    #[error("no DejaVuSans.ttf found (apt-get install fonts-dejavu-core)")]
+    NoFont,
+    /// The font file exists but could not be parsed.
+    #[error("{}: not a usable font file", .0.display())]
+    BadFont(PathBuf),
+    /// plotters failed while drawing or writing the PNG.
+    #[error("plotting failed: {0}")]
+    Draw(String),
+}
+
+fn draw_failed(e: impl std::fmt::Display) -> PlotError {
+    PlotError::Draw(e.to_string())
+}
 
 /// Register the system's DejaVu Sans as plotters' "sans-serif" (once).
-pub fn register_font() -> Result<(), String> {
-    static DONE: std::sync::OnceLock<Result<(), String>> = std::sync::OnceLock::new();
+pub fn register_font() -> Result<(), PlotError> {
+    static DONE: std::sync::OnceLock<Result<(), PlotError>> = std::sync::OnceLock::new();
     DONE.get_or_init(|| {
         let candidates = [
             "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
@@ -16,10 +35,10 @@ pub fn register_font() -> Result<(), String> {
             if let Ok(bytes) = std::fs::read(c) {
                 let leaked: &'static [u8] = Box::leak(bytes.into_boxed_slice());
                 return plotters::style::register_font("sans-serif", FontStyle::Normal, leaked)
-                    .map_err(|_| "bad font file".to_string());
+                    .map_err(|_| PlotError::BadFont(c.into()));
             }
         }
-        Err("no DejaVuSans.ttf found (apt-get install fonts-dejavu-core)".into())
+        Err(PlotError::NoFont)
     })
     .clone()
 }
@@ -36,10 +55,10 @@ pub fn colour(i: usize) -> RGBColor {
 }
 
 /// Power (top) and yaw offset (bottom) per turbine against time.
-pub fn power_yaw_png(path: &Path, series: &[(f64, Vec<f64>, Vec<f64>)]) -> Result<(), String> {
+pub fn power_yaw_png(path: &Path, series: &[(f64, Vec<f64>, Vec<f64>)]) -> Result<(), PlotError> {
     register_font()?;
     let root = BitMapBackend::new(path, (1100, 700)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    root.fill(&WHITE).map_err(draw_failed)?;
     let (top, bottom) = root.split_vertically(420);
     let t_max = series.last().map_or(1.0, |s| s.0);
     let n = series.first().map_or(0, |s| s.1.len());
@@ -55,18 +74,18 @@ pub fn power_yaw_png(path: &Path, series: &[(f64, Vec<f64>, Vec<f64>)]) -> Resul
         .x_label_area_size(35)
         .y_label_area_size(60)
         .build_cartesian_2d(0.0..t_max, 0.0..p_max)
-        .map_err(|e| e.to_string())?;
+        .map_err(draw_failed)?;
     c.configure_mesh()
         .x_desc("t [s]")
         .y_desc("power [kW]")
         .draw()
-        .map_err(|e| e.to_string())?;
+        .map_err(draw_failed)?;
     for i in 0..n {
         c.draw_series(LineSeries::new(
             series.iter().map(|s| (s.0, s.1[i])),
             colour(i),
         ))
-        .map_err(|e| e.to_string())?
+        .map_err(draw_failed)?
         .label(format!("WT{i}"))
         .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour(i)));
     }
@@ -74,27 +93,27 @@ pub fn power_yaw_png(path: &Path, series: &[(f64, Vec<f64>, Vec<f64>)]) -> Resul
         .border_style(BLACK)
         .background_style(WHITE)
         .draw()
-        .map_err(|e| e.to_string())?;
+        .map_err(draw_failed)?;
     let mut c = ChartBuilder::on(&bottom)
         .caption("Yaw offset", ("sans-serif", 22))
         .margin(10)
         .x_label_area_size(35)
         .y_label_area_size(60)
         .build_cartesian_2d(0.0..t_max, -32.0..32.0)
-        .map_err(|e| e.to_string())?;
+        .map_err(draw_failed)?;
     c.configure_mesh()
         .x_desc("t [s]")
         .y_desc("yaw [deg]")
         .draw()
-        .map_err(|e| e.to_string())?;
+        .map_err(draw_failed)?;
     for i in 0..n {
         c.draw_series(LineSeries::new(
             series.iter().map(|s| (s.0, s.2[i])),
             colour(i),
         ))
-        .map_err(|e| e.to_string())?;
+        .map_err(draw_failed)?;
     }
-    root.present().map_err(|e| e.to_string())?;
+    root.present().map_err(draw_failed)?;
     Ok(())
 }
 
@@ -103,11 +122,11 @@ pub fn panels_png(
     path: &Path,
     x_label: &str,
     panels: &[(&str, &str, Vec<(f64, f64)>)],
-) -> Result<(), String> {
+) -> Result<(), PlotError> {
     register_font()?;
     let h = 260 * panels.len().max(1) as u32;
     let root = BitMapBackend::new(path, (1100, h)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    root.fill(&WHITE).map_err(draw_failed)?;
     for (area, (title, y_label, pts)) in root
         .split_evenly((panels.len().max(1), 1))
         .iter()
@@ -131,16 +150,16 @@ pub fn panels_png(
             .x_label_area_size(30)
             .y_label_area_size(60)
             .build_cartesian_2d(0.0..x_max, (lo - pad)..(hi + pad))
-            .map_err(|e| e.to_string())?;
+            .map_err(draw_failed)?;
         c.configure_mesh()
             .x_desc(x_label)
             .y_desc(*y_label)
             .draw()
-            .map_err(|e| e.to_string())?;
+            .map_err(draw_failed)?;
         c.draw_series(LineSeries::new(pts.iter().cloned(), colour(0)))
-            .map_err(|e| e.to_string())?;
+            .map_err(draw_failed)?;
     }
-    root.present().map_err(|e| e.to_string())?;
+    root.present().map_err(draw_failed)?;
     Ok(())
 }
 
@@ -153,14 +172,14 @@ fn draw_legend<'a, 'b: 'a>(
     c: &mut Chart<'a, 'b>,
     pos: SeriesLabelPosition,
     size: u32,
-) -> Result<(), String> {
+) -> Result<(), PlotError> {
     c.configure_series_labels()
         .position(pos)
         .background_style(WHITE.mix(0.8))
         .border_style(BLACK)
         .label_font(("sans-serif", size))
         .draw()
-        .map_err(|e| e.to_string())
+        .map_err(draw_failed)
 }
 
 /// (min, max) of the finite values, widened by `pad` of the span on each side; a unit
@@ -205,11 +224,11 @@ pub struct ScatterPanel<'a> {
 }
 
 /// Scatter panels side by side (model-vs-reference checks).
-pub fn scatter_png(path: &Path, panels: &[ScatterPanel<'_>]) -> Result<(), String> {
+pub fn scatter_png(path: &Path, panels: &[ScatterPanel<'_>]) -> Result<(), PlotError> {
     register_font()?;
     let w = 620 * panels.len().max(1) as u32;
     let root = BitMapBackend::new(path, (w, 600)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    root.fill(&WHITE).map_err(draw_failed)?;
     for (area, p) in root
         .split_evenly((1, panels.len().max(1)))
         .iter()
@@ -233,19 +252,19 @@ pub fn scatter_png(path: &Path, panels: &[ScatterPanel<'_>]) -> Result<(), Strin
             .x_label_area_size(40)
             .y_label_area_size(60)
             .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(|e| e.to_string())?;
+            .map_err(draw_failed)?;
         c.configure_mesh()
             .x_desc(p.x_label)
             .y_desc(p.y_label)
             .draw()
-            .map_err(|e| e.to_string())?;
+            .map_err(draw_failed)?;
         if p.identity {
             c.draw_series(LineSeries::new([(lo, lo), (hi, hi)], BLACK))
-                .map_err(|e| e.to_string())?;
+                .map_err(draw_failed)?;
         }
         for (name, x) in &p.vlines {
             c.draw_series(LineSeries::new([(*x, y0), (*x, y1)], RED.stroke_width(2)))
-                .map_err(|e| e.to_string())?
+                .map_err(draw_failed)?
                 .label(name.as_str())
                 .legend(|(x, y)| PathElement::new([(x, y), (x + 18, y)], RED.stroke_width(2)));
         }
@@ -269,19 +288,19 @@ pub fn scatter_png(path: &Path, panels: &[ScatterPanel<'_>]) -> Result<(), Strin
                     4,
                     RGBColor(120, 120, 120).into(),
                 ))
-                .map_err(|e| e.to_string())?;
+                .map_err(draw_failed)?;
             }
         }
         for (k, (name, pts)) in p.series.iter().enumerate() {
             let col = colour(k);
             c.draw_series(pts.iter().map(|&q| Circle::new(q, 5, col.filled())))
-                .map_err(|e| e.to_string())?
+                .map_err(draw_failed)?
                 .label(name.as_str())
                 .legend(move |(x, y)| Circle::new((x + 8, y), 5, col.filled()));
         }
         draw_legend(&mut c, SeriesLabelPosition::UpperLeft, 14)?;
     }
-    root.present().map_err(|e| e.to_string())?;
+    root.present().map_err(draw_failed)?;
     Ok(())
 }
 
@@ -304,11 +323,15 @@ pub struct LinePanel<'a> {
 }
 
 /// Stacked line panels with legends, sharing one x label.
-pub fn line_panels_png(path: &Path, x_label: &str, panels: &[LinePanel<'_>]) -> Result<(), String> {
+pub fn line_panels_png(
+    path: &Path,
+    x_label: &str,
+    panels: &[LinePanel<'_>],
+) -> Result<(), PlotError> {
     register_font()?;
     let h = 280 * panels.len().max(1) as u32;
     let root = BitMapBackend::new(path, (1200, h)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    root.fill(&WHITE).map_err(draw_failed)?;
     for (area, p) in root
         .split_evenly((panels.len().max(1), 1))
         .iter()
@@ -328,43 +351,43 @@ pub fn line_panels_png(path: &Path, x_label: &str, panels: &[LinePanel<'_>]) -> 
             .x_label_area_size(32)
             .y_label_area_size(64)
             .build_cartesian_2d(x0..x1, lo..hi)
-            .map_err(|e| e.to_string())?;
+            .map_err(draw_failed)?;
         c.configure_mesh()
             .x_desc(x_label)
             .y_desc(p.y_label)
             .draw()
-            .map_err(|e| e.to_string())?;
+            .map_err(draw_failed)?;
         if let Some((a, b)) = p.shade {
             c.draw_series(std::iter::once(Rectangle::new(
                 [(a.max(x0), lo), (b.min(x1), hi)],
                 RGBColor(230, 230, 230).filled(),
             )))
-            .map_err(|e| e.to_string())?;
+            .map_err(draw_failed)?;
         }
         for (name, k, dashed, pts) in &p.series {
             let col = colour(*k);
             let legend = move |(x, y): (i32, i32)| PathElement::new([(x, y), (x + 18, y)], col);
             if *dashed {
                 c.draw_series(DashedLineSeries::new(pts.iter().cloned(), 5, 4, col.into()))
-                    .map_err(|e| e.to_string())?
+                    .map_err(draw_failed)?
                     .label(name.as_str())
                     .legend(legend);
             } else {
                 c.draw_series(LineSeries::new(pts.iter().cloned(), col))
-                    .map_err(|e| e.to_string())?
+                    .map_err(draw_failed)?
                     .label(name.as_str())
                     .legend(legend);
             }
         }
         for (name, y) in &p.hlines {
             c.draw_series(LineSeries::new([(x0, *y), (x1, *y)], RED.stroke_width(2)))
-                .map_err(|e| e.to_string())?
+                .map_err(draw_failed)?
                 .label(name.as_str())
                 .legend(|(x, y)| PathElement::new([(x, y), (x + 18, y)], RED.stroke_width(2)));
         }
         draw_legend(&mut c, SeriesLabelPosition::UpperRight, 13)?;
     }
-    root.present().map_err(|e| e.to_string())?;
+    root.present().map_err(draw_failed)?;
     Ok(())
 }
 
@@ -384,11 +407,11 @@ pub struct HistPanel<'a> {
 }
 
 /// Histogram panels side by side.
-pub fn histogram_png(path: &Path, panels: &[HistPanel<'_>]) -> Result<(), String> {
+pub fn histogram_png(path: &Path, panels: &[HistPanel<'_>]) -> Result<(), PlotError> {
     register_font()?;
     let w = 620 * panels.len().max(1) as u32;
     let root = BitMapBackend::new(path, (w, 480)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    root.fill(&WHITE).map_err(draw_failed)?;
     for (area, p) in root
         .split_evenly((1, panels.len().max(1)))
         .iter()
@@ -411,12 +434,12 @@ pub fn histogram_png(path: &Path, panels: &[HistPanel<'_>]) -> Result<(), String
             .x_label_area_size(40)
             .y_label_area_size(60)
             .build_cartesian_2d(lo..hi, 0.0..top.max(1e-6))
-            .map_err(|e| e.to_string())?;
+            .map_err(draw_failed)?;
         c.configure_mesh()
             .x_desc(p.x_label)
             .y_desc("fraction of steps")
             .draw()
-            .map_err(|e| e.to_string())?;
+            .map_err(draw_failed)?;
         c.draw_series(counts.iter().enumerate().map(|(k, &cnt)| {
             let a = lo + k as f64 * width;
             Rectangle::new(
@@ -424,16 +447,16 @@ pub fn histogram_png(path: &Path, panels: &[HistPanel<'_>]) -> Result<(), String
                 colour(0).mix(0.6).filled(),
             )
         }))
-        .map_err(|e| e.to_string())?;
+        .map_err(draw_failed)?;
         for (name, x, k) in &p.vlines {
             let col = if *k == 99 { RED } else { colour(*k) };
             c.draw_series(LineSeries::new([(*x, 0.0), (*x, top)], col.stroke_width(2)))
-                .map_err(|e| e.to_string())?
+                .map_err(draw_failed)?
                 .label(name.as_str())
                 .legend(move |(x, y)| PathElement::new([(x, y), (x + 18, y)], col.stroke_width(2)));
         }
         draw_legend(&mut c, SeriesLabelPosition::UpperRight, 13)?;
     }
-    root.present().map_err(|e| e.to_string())?;
+    root.present().map_err(draw_failed)?;
     Ok(())
 }

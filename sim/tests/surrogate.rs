@@ -5,7 +5,7 @@
 //! recorded rows of `sim surrogate-check`.
 
 use std::path::Path;
-use wakesteer_sim::loads::surrogate::{DelSurrogate, SURROGATE_INPUTS};
+use wakesteer_sim::loads::surrogate::{DelSurrogate, SurrogateError, SURROGATE_INPUTS};
 
 #[test]
 fn shipped_surrogate_predicts_held_out_cases_within_its_stated_error() {
@@ -49,17 +49,20 @@ fn surrogate_rejects_a_policy_blob_and_a_corrupt_file() {
         wakesteer_export::build_blob(&wakesteer_export::synthetic::synthetic_policy(1, 1, &[4]))
             .unwrap();
     std::fs::write(dir.join("p.bin"), &policy).unwrap();
-    assert!(DelSurrogate::open(&dir.join("p.bin"))
-        .unwrap_err()
-        .contains("not a DEL surrogate"));
+    let e = DelSurrogate::open(&dir.join("p.bin")).unwrap_err();
+    assert!(
+        matches!(e, SurrogateError::NotASurrogate { path: Some(_), .. }),
+        "{e}"
+    );
+    assert!(e.to_string().contains("not a DEL surrogate"), "{e}");
     let mut bytes =
         std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("data/del_surrogate.bin"))
             .unwrap();
     bytes[100] ^= 1;
     std::fs::write(dir.join("c.bin"), &bytes).unwrap();
-    assert!(DelSurrogate::open(&dir.join("c.bin"))
-        .unwrap_err()
-        .contains("checksum"));
+    let e = DelSurrogate::open(&dir.join("c.bin")).unwrap_err();
+    assert!(matches!(e, SurrogateError::Blob { .. }), "{e}");
+    assert!(e.to_string().contains("checksum"), "{e}");
 }
 
 /// The surrogate where the reward uses it: rows recorded by `sim surrogate-check` (the

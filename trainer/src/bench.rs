@@ -3,6 +3,7 @@
 
 use crate::config::{Config, DelEstimator};
 use crate::env::{farm_config, FarmEnv};
+use crate::error::{Error, Result};
 use crate::train;
 use rand::{Rng, SeedableRng};
 use std::path::Path;
@@ -14,11 +15,7 @@ use wakesteer_sim::FarmModels;
 /// CPU cost on the calling thread, s: the developed-flow spin-up of one box (with the
 /// observation warm-up), and one environment step (both farms over one control interval,
 /// DELs, reward) after it, with random setpoints.
-pub fn env_step_cpu_s(
-    cfg: &Config,
-    estimator: DelEstimator,
-    steps: usize,
-) -> Result<(f64, f64), String> {
+pub fn env_step_cpu_s(cfg: &Config, estimator: DelEstimator, steps: usize) -> Result<(f64, f64)> {
     let mut e = cfg.env.clone();
     e.del_estimator = estimator;
     let turb = train::pool_box(cfg, e.box_seed)?;
@@ -34,14 +31,17 @@ pub fn env_step_cpu_s(
         let a: Vec<f32> = (0..e.n_turbines)
             .map(|_| rng.gen_range(-1.0..1.0))
             .collect();
-        env.step(&a).map_err(|x| x.to_string())?;
+        env.step(&a).map_err(|source| Error::Env {
+            at: "bench step".into(),
+            source,
+        })?;
     }
     Ok((spin, (thread_cpu_s() - t0) / steps.max(1) as f64))
 }
 
 /// Training throughput with updates: environment steps per second of wall time, and the
 /// share of the wall time in (acting, stepping, updating).
-pub fn training_steps_per_s(cfg: &Config, steps: usize) -> Result<(f64, [f64; 3]), String> {
+pub fn training_steps_per_s(cfg: &Config, steps: usize) -> Result<(f64, [f64; 3])> {
     let mut cfg = cfg.clone();
     // Learning starts after one batch's worth of steps, so the timed part has updates; two
     // boxes stand in for the pool (throughput does not depend on which box).

@@ -2,6 +2,7 @@
 //! unknown keys are rejected by name (`deny_unknown_fields`), so a typo never silently falls
 //! back to a default.
 
+use crate::error::{Error, IoAt, Result};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -38,20 +39,20 @@ impl DeltaMax {
 
     /// Parse a CLI value: a number or "none" (also `str::parse`, so clap parses
     /// `--delta-max` into a `DeltaMax` directly).
-    pub fn parse(s: &str) -> Result<Self, String> {
+    pub fn parse(s: &str) -> Result<Self> {
         if s.eq_ignore_ascii_case("none") {
             Ok(DeltaMax::Named(DeltaMaxName::None))
         } else {
-            s.parse::<f64>()
-                .map(DeltaMax::Pct)
-                .map_err(|_| format!("--delta-max: '{s}' is neither a number nor 'none'"))
+            s.parse::<f64>().map(DeltaMax::Pct).map_err(|_| {
+                Error::Usage(format!("--delta-max: '{s}' is neither a number nor 'none'"))
+            })
         }
     }
 }
 
 impl std::str::FromStr for DeltaMax {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
         DeltaMax::parse(s)
     }
 }
@@ -259,23 +260,29 @@ pub struct Config {
 
 impl Config {
     /// Parse TOML text; unknown keys are errors that name the key.
-    pub fn from_toml(text: &str) -> Result<Self, String> {
-        let c: Config = toml::from_str(text).map_err(|e| format!("config: {e}"))?;
+    pub fn from_toml(text: &str) -> Result<Self> {
+        let c: Config =
+            toml::from_str(text).map_err(|source| Error::Toml { path: None, source })?;
         c.validate()?;
         Ok(c)
     }
 
     /// Read a TOML file.
-    pub fn load(path: &Path) -> Result<(Self, String), String> {
-        let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-        Ok((
-            Self::from_toml(&text).map_err(|e| format!("{}: {e}", path.display()))?,
-            text,
-        ))
+    pub fn load(path: &Path) -> Result<(Self, String)> {
+        let text = std::fs::read_to_string(path).at(path)?;
+        let c = Self::from_toml(&text).map_err(|e| match e {
+            Error::Toml { source, .. } => Error::Toml {
+                path: Some(path.into()),
+                source,
+            },
+            Error::Config(m) => Error::Config(format!("{}: {m}", path.display())),
+            other => other,
+        })?;
+        Ok((c, text))
     }
 
     /// Ranges a run cannot work with.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<()> {
         let e = &self.env;
         // The physical inputs: the simulator's own checks, named by their config keys.
         let grid = crate::train::box_spec(self).grid;
@@ -289,44 +296,44 @@ impl Config {
             v::wind_direction("env.wd_deg", e.wd_deg)?;
             v::box_grid("env.box_grid", "env.box_spacing_m", &grid)
         };
-        physical().map_err(|x| format!("config: {x}"))?;
+        physical()?;
         if e.layout != "row" {
-            let n = wakesteer_sim::layout::load("env.layout", &e.layout)
-                .map_err(|x| format!("config: {x}"))?
-                .len();
+            let n = wakesteer_sim::layout::load("env.layout", &e.layout)?.len();
             if n != e.n_turbines {
-                return Err(format!(
+                return Err(Error::Config(format!(
                     "config: env.layout = {:?} has {n} turbines but env.n_turbines = {}",
                     e.layout, e.n_turbines
-                ));
+                )));
             }
         }
         if !(e.yaw_limit_deg > 0.0 && e.yaw_limit_deg <= 90.0) {
-            return Err(format!(
+            return Err(Error::Config(format!(
                 "config: env.yaw_limit_deg = {}: expected (0, 90] deg",
                 e.yaw_limit_deg
-            ));
+            )));
         }
         let ratio = e.control_interval_s / e.sim_dt_s;
         if !(e.sim_dt_s > 0.0) || (ratio - ratio.round()).abs() > 1e-9 || ratio < 1.0 {
-            return Err(
+            return Err(Error::Config(
                 "config: env.control_interval_s must be a whole multiple of env.sim_dt_s".into(),
-            );
+            ));
         }
         let max = wakesteer_export::runtime::MAX_ACTORS;
         if e.n_turbines == 0 || e.n_turbines > max || e.n_env == 0 || e.box_pool == 0 {
-            return Err(format!(
+            return Err(Error::Config(format!(
                 "config: need 1..={max} turbines (one actor each in a blob), n_env >= 1 and box_pool >= 1"
-            ));
+            )));
         }
         if e.window_len == 0 || e.window_len > wakesteer_export::runtime::MAX_WINDOW {
-            return Err(format!(
+            return Err(Error::Config(format!(
                 "config: env.window_len must be 1..={}",
                 wakesteer_export::runtime::MAX_WINDOW
-            ));
+            )));
         }
         if self.sac.batch_size == 0 || self.sac.buffer_size < self.sac.batch_size {
-            return Err("config: sac.buffer_size must be >= sac.batch_size >= 1".into());
+            return Err(Error::Config(
+                "config: sac.buffer_size must be >= sac.batch_size >= 1".into(),
+            ));
         }
         Ok(())
     }
@@ -346,9 +353,13 @@ mod tests {
             Config::from_toml("[env]\ndelta_max = \"none\"\n[train]\ntotal_steps = 10").unwrap();
         assert_eq!(c.env.delta_max.pct(), None);
         assert_eq!(c.train.total_steps, 10);
-        let e = Config::from_toml("[env]\nyaw_rte_deg_s = 0.5").unwrap_err();
+        let e = Config::from_toml("[env]\nyaw_rte_deg_s = 0.5")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("yaw_rte_deg_s"), "{e}");
-        let e = Config::from_toml("[sacc]\ngamma = 0.9").unwrap_err();
+        let e = Config::from_toml("[sacc]\ngamma = 0.9")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("sacc"), "{e}");
         assert!(Config::from_toml("[env]\ncontrol_interval_s = 2.5").is_err());
         assert_eq!(DeltaMax::parse("10").unwrap().pct(), Some(10.0));
@@ -356,7 +367,9 @@ mod tests {
         assert_eq!(c.env.del_estimator, DelEstimator::Surrogate);
         let c = Config::from_toml("[env]\ndel_estimator = \"rainflow\"").unwrap();
         assert_eq!(c.env.del_estimator, DelEstimator::Rainflow);
-        let e = Config::from_toml("[env]\ndel_estimator = \"hawc2\"").unwrap_err();
+        let e = Config::from_toml("[env]\ndel_estimator = \"hawc2\"")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("hawc2") || e.contains("del_estimator"), "{e}");
     }
 
@@ -373,9 +386,13 @@ mod tests {
         let saved = toml::to_string(&c).unwrap();
         assert!(saved.contains("[env.wake]") && saved.contains("deflection = \"jimenez\""));
         assert_eq!(Config::from_toml(&saved).unwrap(), c);
-        let e = Config::from_toml("[env.wake]\ndeflection = \"magic\"").unwrap_err();
+        let e = Config::from_toml("[env.wake]\ndeflection = \"magic\"")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("magic") || e.contains("deflection"), "{e}");
-        let e = Config::from_toml("[env.wake]\ndeflexion = \"jimenez\"").unwrap_err();
+        let e = Config::from_toml("[env.wake]\ndeflexion = \"jimenez\"")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("deflexion"), "{e}");
         // A layout preset in the wind frame: row3 at 270 deg is the default row bit for bit.
         let r = Config::from_toml("[env]\nlayout = \"row3\"\nwd_deg = 270.0").unwrap();
@@ -392,6 +409,7 @@ mod tests {
         );
         assert!(Config::from_toml("[env]\nwd_deg = 400")
             .unwrap_err()
+            .to_string()
             .contains("env.wd_deg"));
         // The paper config spells out the defaults.
         let paper = concat!(env!("CARGO_MANIFEST_DIR"), "/../configs/paper.toml");

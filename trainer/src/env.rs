@@ -153,12 +153,6 @@ impl std::fmt::Display for EnvError {
 
 impl std::error::Error for EnvError {}
 
-impl From<EnvError> for String {
-    fn from(e: EnvError) -> String {
-        e.to_string()
-    }
-}
-
 fn check_finite(v: &[f64], estimator: &'static str, farm: &'static str) -> Result<(), EnvError> {
     match v.iter().position(|x| !x.is_finite()) {
         None => Ok(()),

@@ -9,6 +9,7 @@
 
 use crate::config::{Config, DelEstimator};
 use crate::env::{farm_config, DelPair, FarmEnv};
+use crate::error::{Error, IoAt, Result};
 use std::io::Write;
 use std::path::Path;
 use std::sync::Arc;
@@ -106,23 +107,23 @@ fn summarise(steps: &[&DelPair], delta_max: Option<f64>) -> EstimatorSummary {
 
 /// Refuse an evaluation box that the run trained on: seeds `box_seed .. box_seed +
 /// box_pool` of the config make its training pool.
-pub fn check_unseen_box(cfg: &Config, box_seed: u64) -> Result<(), String> {
+pub fn check_unseen_box(cfg: &Config, box_seed: u64) -> Result<()> {
     let (lo, n) = (cfg.env.box_seed, cfg.env.box_pool as u64);
     if (lo..lo + n).contains(&box_seed) {
-        return Err(format!(
+        return Err(Error::Usage(format!(
             "--box-seed {box_seed} is inside this run's training pool (seeds {lo}..={}): \
              an evaluation there measures memory, not generalisation; choose a seed outside it, \
              e.g. {}",
             lo + n - 1,
             (lo + n).max(1000)
-        ));
+        )));
     }
     Ok(())
 }
 
 /// The evaluation's environment: both farms developed at zero yaw on `turb`, with the load
 /// model, reset (one warm-up step). Evaluation and the static-yaw reference start from it.
-pub fn evaluation_env(cfg: &Config, turb: Arc<TurbulenceBox>) -> Result<FarmEnv, String> {
+pub fn evaluation_env(cfg: &Config, turb: Arc<TurbulenceBox>) -> Result<FarmEnv> {
     let e = &cfg.env;
     let surrogate = Arc::new(DelSurrogate::open(Path::new(&e.surrogate))?);
     let models = Arc::new(FarmModels::new(&farm_config(e), 7));
@@ -143,21 +144,21 @@ pub fn evaluate(
     duration_s: f64,
     analysis_from_s: f64,
     out: &Path,
-) -> Result<EvalSummary, String> {
+) -> Result<EvalSummary> {
     let e = &cfg.env;
-    let bytes =
-        AlignedBytes::read(policy_path).map_err(|x| format!("{}: {x}", policy_path.display()))?;
-    let policy = Policy::from_bytes(bytes.as_bytes())
-        .map_err(|x| format!("{}: {x}", policy_path.display()))?;
+    let bytes = AlignedBytes::read(policy_path).at(policy_path)?;
+    let policy = Policy::from_bytes(bytes.as_bytes()).map_err(|source| Error::Blob {
+        path: policy_path.into(),
+        source,
+    })?;
     let mut ctrls: Vec<Controller> = (0..e.n_turbines)
-        .map(|t| Controller::new(&policy, t as u8).map_err(|x| x.to_string()))
+        .map(|t| Controller::new(&policy, t as u8))
         .collect::<Result<_, _>>()?;
     let mut env = evaluation_env(cfg, turb)?;
     let spin_up_s = env.spin_up_steps() as f64 * e.sim_dt_s;
-    std::fs::create_dir_all(out).map_err(|x| x.to_string())?;
-    let mut ts = std::io::BufWriter::new(
-        std::fs::File::create(out.join("timeseries.csv")).map_err(|x| x.to_string())?,
-    );
+    std::fs::create_dir_all(out).at(out)?;
+    let ts_path = out.join("timeseries.csv");
+    let mut ts = std::io::BufWriter::new(std::fs::File::create(&ts_path).at(&ts_path)?);
     let n = e.n_turbines;
     let cols: Vec<String> = [
         "power_agent_kw",
@@ -177,7 +178,7 @@ pub fn evaluate(
         "t_s,{},delta_pct,delta_rainflow_pct,status",
         cols.join(",")
     )
-    .map_err(|x| x.to_string())?;
+    .at(&ts_path)?;
     let steps = (duration_s / e.control_interval_s).round() as usize;
     let (mut pa, mut pb) = (0.0, 0.0);
     let mut yaw_sum = vec![0.0; n];
@@ -203,11 +204,14 @@ pub fn evaluate(
             .collect();
         let r = env
             .step_setpoints(&setpoints)
-            .map_err(|x| format!("evaluation step {k}: {x}"))?;
+            .map_err(|source| Error::Env {
+                at: format!("evaluation step {k}"),
+                source,
+            })?;
         let rainflow = r
             .rainflow
             .clone()
-            .ok_or("evaluation needs the load model")?;
+            .ok_or_else(|| Error::Config("evaluation needs the load model".into()))?;
         let t = (k + 1) as f64 * e.control_interval_s;
         let turbines = env.agents_farm().turbines();
         let base = env.baseline_farm().turbines();
@@ -241,7 +245,7 @@ pub fn evaluate(
             rainflow.delta_pct,
             status_name(worst)
         )
-        .map_err(|x| x.to_string())?;
+        .at(&ts_path)?;
         series.push((
             t,
             turbines.iter().map(|x| x.power_kw).collect::<Vec<_>>(),
@@ -259,7 +263,7 @@ pub fn evaluate(
         }
         kept.push((t, r.surrogate, rainflow));
     }
-    ts.flush().map_err(|x| x.to_string())?;
+    ts.flush().at(&ts_path)?;
     wakesteer_sim::plot::power_yaw_png(&out.join("eval.png"), &series)?;
     let analysis: Vec<&(f64, DelPair, DelPair)> =
         kept.iter().filter(|k| k.0 >= analysis_from_s).collect();
@@ -284,8 +288,8 @@ pub fn evaluate(
         analysis_steps: analysis.len(),
         non_ok_steps,
     };
-    let toml = toml::to_string(&summary).map_err(|x| x.to_string())?;
-    std::fs::write(out.join("summary.toml"), toml).map_err(|x| x.to_string())?;
+    let toml = toml::to_string(&summary)?;
+    std::fs::write(out.join("summary.toml"), toml).at(&out.join("summary.toml"))?;
     Ok(summary)
 }
 
@@ -300,7 +304,7 @@ fn del_figures(
     delta_max: Option<f64>,
     sur: &EstimatorSummary,
     rf: &EstimatorSummary,
-) -> Result<(), String> {
+) -> Result<()> {
     let n = kept.first().map_or(0, |k| k.1.agent.len());
     let t_end = kept.last().map_or(0.0, |k| k.0);
     let rel = |p: &DelPair, i: usize| {
@@ -389,7 +393,7 @@ fn del_figures(
             vlines,
         }
     };
-    histogram_png(
+    Ok(histogram_png(
         &out.join("del_histogram.png"),
         &[
             hist(
@@ -403,7 +407,7 @@ fn del_figures(
                 sur,
             ),
         ],
-    )
+    )?)
 }
 
 impl EvalSummary {

@@ -7,6 +7,7 @@ pub mod bench;
 pub mod checkpoint;
 pub mod config;
 pub mod env;
+pub mod error;
 pub mod eval;
 pub mod metrics;
 pub mod replay;
@@ -16,6 +17,8 @@ pub mod sac;
 pub mod static_yaw;
 pub mod surrogate;
 pub mod train;
+
+pub use error::{Error, Result};
 
 /// Make libtorch's CPU arithmetic the same on every x86-64 machine with AVX2: MKL's
 /// conditional numerical reproducibility (`MKL_CBWR=AVX2`), set before the first libtorch

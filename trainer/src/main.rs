@@ -9,6 +9,7 @@
 use wakesteer_trainer::config::{Config, DelEstimator, DeltaMax};
 use wakesteer_trainer::{bench, eval, surrogate, train};
 
+use anyhow::{anyhow, Context};
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -267,7 +268,7 @@ struct FitArgs {
 }
 
 impl TrainArgs {
-    fn run(self) -> Result<(), String> {
+    fn run(self) -> anyhow::Result<()> {
         let TrainArgs {
             config,
             delta_max,
@@ -284,7 +285,7 @@ impl TrainArgs {
         }
         let name = config.file_stem().and_then(|s| s.to_str()).unwrap_or("run");
         let out = out.unwrap_or_else(|| PathBuf::from(format!("runs/{name}-s{}", cfg.train.seed)));
-        let text = toml::to_string(&cfg).map_err(|e| e.to_string())?;
+        let text = toml::to_string(&cfg)?;
         let text = format!("# resolved from {}\n{text}", config.display());
         let t0 = std::time::Instant::now();
         let policy = train::train(&cfg, &text, &out, resume)?;
@@ -300,7 +301,7 @@ impl TrainArgs {
 }
 
 impl ReproduceArgs {
-    fn run(self) -> Result<(), String> {
+    fn run(self) -> anyhow::Result<()> {
         let ReproduceArgs {
             config,
             delta_max,
@@ -333,10 +334,10 @@ impl ReproduceArgs {
             }
             study.save_or_check(&out)?;
         }
-        let exe = std::env::current_exe().map_err(|e| e.to_string())?;
+        let exe = std::env::current_exe()?;
         if let Some(path) = slurm {
             let text = reproduce::slurm_script(&out, &exe.display().to_string(), jobs.max(1))?;
-            std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
+            std::fs::write(&path, text).with_context(|| path.display().to_string())?;
             println!("wrote {}; submit it with sbatch, then run `trainer reproduce --out {} --report-only`", path.display(), out.display());
             return Ok(());
         }
@@ -357,7 +358,7 @@ impl ReproduceArgs {
 }
 
 impl PlotArgs {
-    fn run(self) -> Result<(), String> {
+    fn run(self) -> anyhow::Result<()> {
         let PlotArgs { run } = self;
         let run = resolve_run(run)?;
         train::plot_metrics(&run.join("metrics.csv"), &run.join("training.png"))?;
@@ -367,7 +368,7 @@ impl PlotArgs {
 }
 
 impl BenchArgs {
-    fn run(self) -> Result<(), String> {
+    fn run(self) -> anyhow::Result<()> {
         let BenchArgs {
             config,
             steps,
@@ -437,7 +438,7 @@ impl BenchArgs {
         );
         // MKL's own kernel choice (no MKL_CBWR), measured in a child process (MKL reads
         // the setting once per process).
-        let exe = std::env::current_exe().map_err(|e| e.to_string())?;
+        let exe = std::env::current_exe()?;
         let child = std::process::Command::new(exe)
             .args([
                 "bench",
@@ -450,8 +451,7 @@ impl BenchArgs {
             .env_remove("MKL_CBWR")
             .env("WAKESTEER_NATIVE_KERNELS", "1")
             .stderr(std::process::Stdio::null())
-            .output()
-            .map_err(|e| e.to_string())?;
+            .output()?;
         match String::from_utf8_lossy(&child.stdout).trim().parse::<f64>() {
             Ok(native) => println!(
                 "  portable kernels (MKL_CBWR={}): {sps:.1} environment steps/s; MKL's native choice, same bench in a child process: {native:.1} ({:.2}x the portable path's throughput)",
@@ -475,7 +475,7 @@ impl BenchArgs {
 }
 
 impl EvalArgs {
-    fn run(self) -> Result<(), String> {
+    fn run(self) -> anyhow::Result<()> {
         let EvalArgs {
             run,
             box_file,
@@ -486,12 +486,7 @@ impl EvalArgs {
         let run = resolve_run(run)?;
         let (cfg, _) = Config::load(&run.join("config.toml"))?;
         let (turb, seed_used) = match box_file {
-            Some(p) => (
-                wakesteer_sim::TurbulenceBox::open(&p, true)
-                    .map_err(|e| e.to_string())?
-                    .shared(),
-                None,
-            ),
+            Some(p) => (wakesteer_sim::TurbulenceBox::open(&p, true)?.shared(), None),
             None => {
                 eval::check_unseen_box(&cfg, box_seed)?;
                 (train::pool_box(&cfg, box_seed)?, Some(box_seed))
@@ -507,7 +502,7 @@ impl EvalArgs {
             &out,
         )?;
         let table = s.markdown(&run, seed_used, duration, analysis_from, &cfg);
-        std::fs::write(out.join("summary.md"), &table).map_err(|e| e.to_string())?;
+        std::fs::write(out.join("summary.md"), &table)?;
         print!("{table}");
         println!(
             "\nwrote {}, {}, {}, {} and {}",
@@ -522,7 +517,7 @@ impl EvalArgs {
 }
 
 impl ExportArgs {
-    fn run(self) -> Result<(), String> {
+    fn run(self) -> anyhow::Result<()> {
         let ExportArgs {
             synthetic: is_synthetic,
             run,
@@ -532,25 +527,25 @@ impl ExportArgs {
         } = self;
         let (full, from) = if is_synthetic {
             let spec = synthetic::paper_synthetic_policy(seed);
-            (build_blob(&spec).map_err(|e| e.to_string())?, None)
+            (build_blob(&spec)?, None)
         } else {
             let run = resolve_run(run)?;
             let bytes = AlignedBytes::read(run.join("policy.bin"))
-                .map_err(|e| format!("{}: {e}", run.display()))?;
-            Policy::from_bytes(bytes.as_bytes()).map_err(|e| format!("{}: {e}", run.display()))?;
+                .with_context(|| run.display().to_string())?;
+            Policy::from_bytes(bytes.as_bytes()).with_context(|| run.display().to_string())?;
             (bytes.as_bytes().to_vec(), Some(run))
         };
         let blob = match turbine {
             None => full,
             Some(t) => {
                 let aligned = AlignedBytes::new(&full);
-                let policy = Policy::from_bytes(aligned.as_bytes()).map_err(|e| e.to_string())?;
-                wakesteer_export::single_turbine_blob(&policy, t).map_err(|e| e.to_string())?
+                let policy = Policy::from_bytes(aligned.as_bytes())?;
+                wakesteer_export::single_turbine_blob(&policy, t)?
             }
         };
-        std::fs::write(&out, &blob).map_err(|e| format!("cannot write {}: {e}", out.display()))?;
+        std::fs::write(&out, &blob).with_context(|| format!("cannot write {}", out.display()))?;
         let aligned = AlignedBytes::new(&blob);
-        let policy = Policy::from_bytes(aligned.as_bytes()).map_err(|e| e.to_string())?;
+        let policy = Policy::from_bytes(aligned.as_bytes())?;
         let from = from.map_or(String::new(), |r| format!(" from {}", r.display()));
         print!(
             "wrote {}{from}\n{}",
@@ -562,12 +557,12 @@ impl ExportArgs {
 }
 
 impl InspectArgs {
-    fn run(self) -> Result<(), String> {
+    fn run(self) -> anyhow::Result<()> {
         let InspectArgs { file } = self;
-        let bytes = AlignedBytes::read(&file)
-            .map_err(|e| format!("cannot read {}: {e}", file.display()))?;
+        let bytes =
+            AlignedBytes::read(&file).with_context(|| format!("cannot read {}", file.display()))?;
         let policy = Policy::from_bytes(bytes.as_bytes())
-            .map_err(|e| format!("{}: rejected: {e}", file.display()))?;
+            .with_context(|| format!("{}: rejected", file.display()))?;
         print!(
             "{}\n{}",
             file.display(),
@@ -578,7 +573,7 @@ impl InspectArgs {
 }
 
 impl ScadaTraceArgs {
-    fn run(self) -> Result<(), String> {
+    fn run(self) -> anyhow::Result<()> {
         let ScadaTraceArgs {
             seed,
             samples,
@@ -587,7 +582,7 @@ impl ScadaTraceArgs {
         } = self;
         let t = trace::synthetic_trace(seed, samples, turbines);
         std::fs::write(&out, t.to_bytes())
-            .map_err(|e| format!("cannot write {}: {e}", out.display()))?;
+            .with_context(|| format!("cannot write {}", out.display()))?;
         println!(
             "wrote {} ({} samples, {} turbines)",
             out.display(),
@@ -599,7 +594,7 @@ impl ScadaTraceArgs {
 }
 
 impl FitArgs {
-    fn run(self) -> Result<(), String> {
+    fn run(self) -> anyhow::Result<()> {
         let FitArgs {
             data,
             out,
@@ -653,7 +648,7 @@ impl FitArgs {
         }
         if let Some(rows) = check_rows {
             let text =
-                std::fs::read_to_string(&rows).map_err(|e| format!("{}: {e}", rows.display()))?;
+                std::fs::read_to_string(&rows).with_context(|| rows.display().to_string())?;
             let sur = wakesteer_sim::loads::surrogate::DelSurrogate::open(&out)?;
             let (stats, detail, _) =
                 wakesteer_sim::loads::check::agreement_detail_from_rows(&text, &sur)?;
@@ -679,7 +674,7 @@ impl FitArgs {
     }
 }
 
-fn run(cli: Cli) -> Result<(), String> {
+fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Train(a) => a.run(),
         Command::Reproduce(a) => a.run(),
@@ -696,18 +691,18 @@ fn run(cli: Cli) -> Result<(), String> {
 }
 
 /// The given run folder, or the most recently modified one under runs/.
-fn resolve_run(run: Option<PathBuf>) -> Result<PathBuf, String> {
+fn resolve_run(run: Option<PathBuf>) -> anyhow::Result<PathBuf> {
     if let Some(r) = run {
         return Ok(r);
     }
     let entries =
-        std::fs::read_dir("runs").map_err(|_| "no --run given and no runs/ folder".to_string())?;
+        std::fs::read_dir("runs").map_err(|_| anyhow!("no --run given and no runs/ folder"))?;
     entries
         .filter_map(|e| e.ok())
         .filter(|e| e.path().join("policy.bin").exists())
         .max_by_key(|e| e.metadata().and_then(|m| m.modified()).ok())
         .map(|e| e.path())
-        .ok_or_else(|| "no finished run under runs/".into())
+        .ok_or_else(|| anyhow!("no finished run under runs/"))
 }
 
 fn main() -> ExitCode {
@@ -715,7 +710,7 @@ fn main() -> ExitCode {
     match run(Cli::parse()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e}");
+            eprintln!("error: {e:#}");
             ExitCode::FAILURE
         }
     }

@@ -1,11 +1,12 @@
 //! The training curves of a run: `metrics.csv` (one row per vector step) drawn as
 //! `training.png`.
 
+use crate::error::{IoAt, Result};
 use std::path::Path;
 
 /// Plot r_power, r_penalty and Delta from a metrics file, smoothed over 20 vector steps.
-pub fn plot_metrics(metrics: &Path, png: &Path) -> Result<(), String> {
-    let text = std::fs::read_to_string(metrics).map_err(|e| e.to_string())?;
+pub fn plot_metrics(metrics: &Path, png: &Path) -> Result<()> {
+    let text = std::fs::read_to_string(metrics).at(metrics)?;
     let rows: Vec<Vec<f64>> = text
         .lines()
         .skip(1)
@@ -23,7 +24,7 @@ pub fn plot_metrics(metrics: &Path, png: &Path) -> Result<(), String> {
             })
             .collect()
     };
-    wakesteer_sim::plot::panels_png(
+    Ok(wakesteer_sim::plot::panels_png(
         png,
         "environment steps",
         &[
@@ -35,5 +36,5 @@ pub fn plot_metrics(metrics: &Path, png: &Path) -> Result<(), String> {
             ("r_penalty", "points", smooth(2)),
             ("Delta: max-to-max DEL increase", "points", smooth(4)),
         ],
-    )
+    )?)
 }

@@ -1,6 +1,7 @@
 //! The per-agent replay buffer (a ring of transitions, raw f32) and its minibatches, sampled
 //! with a seeded RNG; saved and loaded raw for checkpoints.
 
+use crate::error::{malformed, IoAt, Result};
 use tch::Tensor;
 
 /// A minibatch as tensors: obs [B, 6], actions [B, 1], rewards [B, 1], next obs, dones [B, 1].
@@ -92,22 +93,22 @@ impl ReplayBuffer {
     }
 
     /// Read what [`ReplayBuffer::save`] wrote (the capacity must match).
-    pub fn load(&mut self, path: &std::path::Path) -> Result<(), String> {
-        let b = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    pub fn load(&mut self, path: &std::path::Path) -> Result<()> {
+        let b = std::fs::read(path).at(path)?;
         let u = |i: usize| {
             b.get(8 * i..8 * i + 8)
                 .map(|s| u64::from_le_bytes(s.try_into().unwrap()) as usize)
         };
         let (cap, len, head) = (
-            u(0).ok_or("short buffer file")?,
-            u(1).ok_or("short buffer file")?,
-            u(2).ok_or("short buffer file")?,
+            u(0).ok_or_else(|| malformed(path, "short buffer file"))?,
+            u(1).ok_or_else(|| malformed(path, "short buffer file"))?,
+            u(2).ok_or_else(|| malformed(path, "short buffer file"))?,
         );
         let d = self.obs_dim;
         if cap != self.cap || len > cap || b.len() != 24 + 4 * len * (2 * d + 3) {
-            return Err(format!(
-                "{}: replay buffer file does not match the config",
-                path.display()
+            return Err(malformed(
+                path,
+                "replay buffer file does not match the config",
             ));
         }
         let mut vals = b[24..]

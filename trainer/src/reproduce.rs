@@ -15,6 +15,7 @@
 //! resumes from its last checkpoint (one episode at most is recomputed, bit for bit).
 
 use crate::config::{Config, DeltaMax};
+use crate::error::{malformed, toml_at, Error, IoAt, Result};
 use crate::static_yaw::{self, StaticPoint, StaticSearch};
 use crate::{eval, train};
 use serde::{Deserialize, Serialize};
@@ -66,10 +67,14 @@ pub fn delta_label(d: &DeltaMax) -> String {
 }
 
 /// Parse "1-6", "1,3,5" or "1-3,7" into seeds.
-pub fn parse_seeds(s: &str) -> Result<Vec<u64>, String> {
+pub fn parse_seeds(s: &str) -> Result<Vec<u64>> {
     let mut out = Vec::new();
     for part in s.split(',').map(str::trim).filter(|p| !p.is_empty()) {
-        let bad = || format!("--seeds: '{part}' is not a seed or a range like 1-6");
+        let bad = || {
+            Error::Usage(format!(
+                "--seeds: '{part}' is not a seed or a range like 1-6"
+            ))
+        };
         match part.split_once('-') {
             Some((a, b)) => {
                 let (a, b): (u64, u64) = (
@@ -85,13 +90,13 @@ pub fn parse_seeds(s: &str) -> Result<Vec<u64>, String> {
         }
     }
     if out.is_empty() {
-        return Err("--seeds: no seed given".into());
+        return Err(Error::Usage("--seeds: no seed given".into()));
     }
     Ok(out)
 }
 
 /// Parse "10,20,30,none".
-pub fn parse_delta_max_list(s: &str) -> Result<Vec<DeltaMax>, String> {
+pub fn parse_delta_max_list(s: &str) -> Result<Vec<DeltaMax>> {
     let v: Vec<DeltaMax> = s
         .split(',')
         .map(str::trim)
@@ -99,7 +104,7 @@ pub fn parse_delta_max_list(s: &str) -> Result<Vec<DeltaMax>, String> {
         .map(DeltaMax::parse)
         .collect::<Result<_, _>>()?;
     if v.is_empty() {
-        return Err("--delta-max: no value given".into());
+        return Err(Error::Usage("--delta-max: no value given".into()));
     }
     Ok(v)
 }
@@ -111,10 +116,10 @@ impl Study {
         delta_max: Vec<DeltaMax>,
         seeds: Vec<u64>,
         scale: f64,
-    ) -> Result<Self, String> {
+    ) -> Result<Self> {
         let (cfg, text) = Config::load(config_path)?;
         if !(scale > 0.0 && scale <= 1.0) {
-            return Err(format!("--scale {scale}: must be in (0, 1]"));
+            return Err(Error::Usage(format!("--scale {scale}: must be in (0, 1]")));
         }
         let s = Study {
             config_path: config_path.display().to_string(),
@@ -133,8 +138,15 @@ impl Study {
     }
 
     /// The base config.
-    pub fn base(&self) -> Result<Config, String> {
-        Config::from_toml(&self.base_config).map_err(|e| format!("study.toml base config: {e}"))
+    pub fn base(&self) -> Result<Config> {
+        Config::from_toml(&self.base_config).map_err(|e| match e {
+            Error::Toml { source, .. } => Error::Toml {
+                path: Some("study.toml base_config".into()),
+                source,
+            },
+            Error::Config(m) => Error::Config(format!("study.toml base config: {m}")),
+            other => other,
+        })
     }
 
     /// Every run, seed-major (a study stopped part-way has every Delta_max for its first
@@ -154,7 +166,7 @@ impl Study {
 
     /// The run's config: the base with its Delta_max and seed, lengths scaled, and `threads`
     /// worker threads (a speed setting only).
-    pub fn run_config(&self, run: &RunSpec, threads: usize) -> Result<Config, String> {
+    pub fn run_config(&self, run: &RunSpec, threads: usize) -> Result<Config> {
         let mut c = self.base()?;
         c.env.delta_max = run.delta_max;
         c.train.seed = run.seed;
@@ -172,35 +184,35 @@ impl Study {
     }
 
     /// Read `<out>/study.toml`.
-    pub fn load(out: &Path) -> Result<Self, String> {
+    pub fn load(out: &Path) -> Result<Self> {
         let p = out.join("study.toml");
-        let text = std::fs::read_to_string(&p).map_err(|e| format!("{}: {e}", p.display()))?;
-        toml::from_str(&text).map_err(|e| format!("{}: {e}", p.display()))
+        let text = std::fs::read_to_string(&p).at(&p)?;
+        toml::from_str(&text).map_err(toml_at(&p))
     }
 
     /// Write `<out>/study.toml`, or check that an existing plan there is this one (a study
     /// folder holds one study: resuming with other settings would mix two).
-    pub fn save_or_check(&self, out: &Path) -> Result<(), String> {
-        std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+    pub fn save_or_check(&self, out: &Path) -> Result<()> {
+        std::fs::create_dir_all(out).at(out)?;
         let p = out.join("study.toml");
         if p.exists() {
             let old = Self::load(out)?;
             if !old.same_plan(self)? {
-                return Err(format!(
+                return Err(Error::Study(format!(
                     "{} holds a different study (config, Delta_max, seeds or scale differ); \
                      use another --out or delete it",
                     p.display()
-                ));
+                )));
             }
             return Ok(());
         }
-        let text = toml::to_string(self).map_err(|e| e.to_string())?;
-        std::fs::write(&p, text).map_err(|e| format!("{}: {e}", p.display()))
+        let text = toml::to_string(self)?;
+        std::fs::write(&p, text).at(&p)
     }
 
     /// The same study: the same parsed base config (comments, key order and keys spelled
     /// at their defaults do not matter) and the same runs, scale and protocol.
-    pub fn same_plan(&self, other: &Study) -> Result<bool, String> {
+    pub fn same_plan(&self, other: &Study) -> Result<bool> {
         let strip = |s: &Study| Study {
             config_path: String::new(),
             base_config: String::new(),
@@ -210,11 +222,11 @@ impl Study {
     }
 
     /// The run with this folder name.
-    pub fn run_named(&self, name: &str) -> Result<RunSpec, String> {
+    pub fn run_named(&self, name: &str) -> Result<RunSpec> {
         self.runs()
             .into_iter()
             .find(|r| r.name == name)
-            .ok_or(format!("no run named {name} in this study"))
+            .ok_or_else(|| Error::Study(format!("no run named {name} in this study")))
     }
 
     fn eval_dir(&self, run_dir: &Path) -> PathBuf {
@@ -244,17 +256,17 @@ pub enum TaskOutcome {
     Interrupted,
 }
 
-fn read_toml<T: for<'de> Deserialize<'de>>(p: &Path) -> Result<T, String> {
-    let text = std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?;
-    toml::from_str(&text).map_err(|e| format!("{}: {e}", p.display()))
+fn read_toml<T: for<'de> Deserialize<'de>>(p: &Path) -> Result<T> {
+    let text = std::fs::read_to_string(p).at(p)?;
+    toml::from_str(&text).map_err(toml_at(p))
 }
 
-fn write_toml<T: Serialize>(p: &Path, v: &T) -> Result<(), String> {
-    let text = toml::to_string(v).map_err(|e| e.to_string())?;
+fn write_toml<T: Serialize>(p: &Path, v: &T) -> Result<()> {
+    let text = toml::to_string(v)?;
     // Write then rename, so a kill never leaves a half-written marker.
     let tmp = p.with_extension("toml.tmp");
-    std::fs::write(&tmp, text).map_err(|e| format!("{}: {e}", tmp.display()))?;
-    std::fs::rename(&tmp, p).map_err(|e| format!("{}: {e}", p.display()))
+    std::fs::write(&tmp, text).at(&tmp)?;
+    std::fs::rename(&tmp, p).at(p)
 }
 
 /// True when the run has trained and been evaluated.
@@ -270,7 +282,7 @@ pub fn run_task(
     name: &str,
     threads: usize,
     max_steps: Option<usize>,
-) -> Result<TaskOutcome, String> {
+) -> Result<TaskOutcome> {
     let study = Study::load(out)?;
     let run = study.run_named(name)?;
     let dir = out.join("runs").join(&run.name);
@@ -278,7 +290,7 @@ pub fn run_task(
         return Ok(TaskOutcome::Skipped);
     }
     let cfg = study.run_config(&run, threads)?;
-    std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    std::fs::create_dir_all(&dir).at(&dir)?;
     let trained_path = dir.join("trained.toml");
     if !trained_path.exists() {
         let attempts_path = dir.join("attempts.toml");
@@ -288,7 +300,7 @@ pub fn run_task(
             attempts: 0,
         });
         so_far.attempts += 1;
-        let text = toml::to_string(&cfg).map_err(|e| e.to_string())?;
+        let text = toml::to_string(&cfg)?;
         let text = format!(
             "# trainer reproduce: run {} of {}\n{text}",
             run.name, study.config_path
@@ -321,13 +333,13 @@ pub fn run_task(
         study.analysis_from_s,
         &cfg,
     );
-    std::fs::write(ed.join("summary.md"), md).map_err(|e| e.to_string())?;
+    std::fs::write(ed.join("summary.md"), md).at(&ed.join("summary.md"))?;
     Ok(TaskOutcome::Done)
 }
 
 /// Generate (or find cached) every box the study's runs and its evaluation use, on
 /// `threads` threads, before any run starts: runs then only read them.
-pub fn prepare_boxes(study: &Study, threads: usize) -> Result<(), String> {
+pub fn prepare_boxes(study: &Study, threads: usize) -> Result<()> {
     let runs = study.runs();
     let cfg = study.run_config(&runs[0], 1)?;
     let mut seeds: Vec<u64> = (0..cfg.env.box_pool as u64)
@@ -359,22 +371,21 @@ fn host_name() -> String {
 
 impl StudyLock {
     /// Take the lock, or say who holds it.
-    pub fn take(out: &Path) -> Result<Self, String> {
+    pub fn take(out: &Path) -> Result<Self> {
         let path = out.join("study.lock");
         if let Ok(text) = std::fs::read_to_string(&path) {
             let mut it = text.split_whitespace();
             let (host, pid) = (it.next().unwrap_or(""), it.next().unwrap_or(""));
             let alive = !pid.is_empty() && Path::new(&format!("/proc/{pid}")).exists();
             if host == host_name() && alive && pid != std::process::id().to_string() {
-                return Err(format!(
+                return Err(Error::Study(format!(
                     "{} is being run by process {pid} on this machine; wait for it or stop it \
                      (a killed study leaves a stale lock, which is taken over)",
                     out.display()
-                ));
+                )));
             }
         }
-        std::fs::write(&path, format!("{} {}\n", host_name(), std::process::id()))
-            .map_err(|e| format!("{}: {e}", path.display()))?;
+        std::fs::write(&path, format!("{} {}\n", host_name(), std::process::id())).at(&path)?;
         Ok(StudyLock { path })
     }
 }
@@ -388,12 +399,7 @@ impl Drop for StudyLock {
 /// Run every unfinished task of the study in `out`, `jobs` child processes of `exe` at a
 /// time (`exe reproduce --out <out> --task <name> --threads <t>`, log in
 /// `runs/<name>/task.log`). Returns (tasks run, tasks skipped).
-pub fn run_all(
-    out: &Path,
-    exe: &Path,
-    jobs: usize,
-    threads: usize,
-) -> Result<(usize, usize), String> {
+pub fn run_all(out: &Path, exe: &Path, jobs: usize, threads: usize) -> Result<(usize, usize)> {
     let study = Study::load(out)?;
     let _lock = StudyLock::take(out)?;
     let runs = study.runs();
@@ -414,16 +420,17 @@ pub fn run_all(
         while running.len() < jobs.max(1) {
             let Some(r) = queue.next() else { break };
             let dir = out.join("runs").join(&r.name);
-            std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
-            let log = std::fs::File::create(dir.join("task.log")).map_err(|e| e.to_string())?;
+            std::fs::create_dir_all(&dir).at(&dir)?;
+            let log_path = dir.join("task.log");
+            let log = std::fs::File::create(&log_path).at(&log_path)?;
             let child = std::process::Command::new(exe)
                 .args(["reproduce", "--out"])
                 .arg(out)
                 .args(["--task", &r.name, "--threads", &per_task.to_string()])
-                .stdout(log.try_clone().map_err(|e| e.to_string())?)
+                .stdout(log.try_clone().at(&log_path)?)
                 .stderr(log)
                 .spawn()
-                .map_err(|e| format!("{}: {e}", exe.display()))?;
+                .at(&exe)?;
             running.push((r.name.clone(), child));
         }
         if running.is_empty() {
@@ -439,7 +446,7 @@ pub fn run_all(
         std::thread::sleep(std::time::Duration::from_millis(200));
         let mut k = 0;
         while k < running.len() {
-            match running[k].1.try_wait().map_err(|e| e.to_string())? {
+            match running[k].1.try_wait().at(exe)? {
                 Some(status) => {
                     let (name, _) = running.remove(k);
                     if !status.success() {
@@ -453,22 +460,18 @@ pub fn run_all(
     }
     pb.finish_and_clear();
     if !failed.is_empty() {
-        return Err(format!(
+        return Err(Error::Study(format!(
             "{} run(s) failed: {} (see runs/<name>/task.log; rerun to resume them)",
             failed.len(),
             failed.join(", ")
-        ));
+        )));
     }
     Ok((pending.len(), skipped))
 }
 
 /// The static-yaw reference on the evaluation box (cached in `<out>/static_yaw.csv`); with
 /// `compute` false only the cached points (none if there are none).
-pub fn static_reference(
-    out: &Path,
-    threads: usize,
-    compute: bool,
-) -> Result<Vec<StaticPoint>, String> {
+pub fn static_reference(out: &Path, threads: usize, compute: bool) -> Result<Vec<StaticPoint>> {
     let study = Study::load(out)?;
     let path = out.join("static_yaw.csv");
     if let Ok(text) = std::fs::read_to_string(&path) {
@@ -518,7 +521,7 @@ pub fn static_reference(
             p.yaw0_deg, p.yaw1_deg, p.power_gain, p.delta_rainflow_pct
         );
     }
-    std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
+    std::fs::write(&path, text).at(&path)?;
     Ok(pts)
 }
 
@@ -586,12 +589,12 @@ fn hours_of(samples: usize, dt_s: f64) -> f64 {
 }
 
 /// A CSV file as (header, rows of numbers; non-numbers become NaN).
-fn read_numeric_csv(p: &Path) -> Result<(Vec<String>, Vec<Vec<f64>>), String> {
-    let text = std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?;
+fn read_numeric_csv(p: &Path) -> Result<(Vec<String>, Vec<Vec<f64>>)> {
+    let text = std::fs::read_to_string(p).at(p)?;
     let mut lines = text.lines();
     let header: Vec<String> = lines
         .next()
-        .ok_or(format!("{}: empty", p.display()))?
+        .ok_or_else(|| malformed(p, "empty"))?
         .split(',')
         .map(String::from)
         .collect();
@@ -606,18 +609,18 @@ fn read_numeric_csv(p: &Path) -> Result<(Vec<String>, Vec<Vec<f64>>), String> {
     Ok((header, rows))
 }
 
-fn col(header: &[String], name: &str, file: &Path) -> Result<usize, String> {
+fn col(header: &[String], name: &str, file: &Path) -> Result<usize> {
     header
         .iter()
         .position(|h| h == name)
-        .ok_or(format!("{}: no column {name}", file.display()))
+        .ok_or_else(|| malformed(file, format!("no column {name}")))
 }
 
 /// The evaluation time series the report draws: (t, agents' farm power, baseline farm power,
 /// yaw per turbine), kW and deg.
 type EvalSeries = (Vec<f64>, Vec<f64>, Vec<f64>, Vec<Vec<f64>>);
 
-fn eval_series(eval_dir: &Path, n: usize) -> Result<EvalSeries, String> {
+fn eval_series(eval_dir: &Path, n: usize) -> Result<EvalSeries> {
     let p = eval_dir.join("timeseries.csv");
     let (h, rows) = read_numeric_csv(&p)?;
     let ct = col(&h, "t_s", &p)?;
@@ -645,7 +648,7 @@ fn eval_series(eval_dir: &Path, n: usize) -> Result<EvalSeries, String> {
 }
 
 /// Training curves of one run: (env step, r_power, r_penalty).
-fn training_curve(run_dir: &Path) -> Result<Vec<(f64, f64, f64)>, String> {
+fn training_curve(run_dir: &Path) -> Result<Vec<(f64, f64, f64)>> {
     let p = run_dir.join("metrics.csv");
     let (h, rows) = read_numeric_csv(&p)?;
     let (cs, cp, cq) = (
@@ -685,7 +688,7 @@ fn mean_std(v: &[f64]) -> (f64, f64) {
 }
 
 /// Gather every finished run of the study in `out` (finished here or copied from elsewhere).
-pub fn gather(out: &Path) -> Result<(Study, Vec<RunResult>), String> {
+pub fn gather(out: &Path) -> Result<(Study, Vec<RunResult>)> {
     let study = Study::load(out)?;
     let mut results = Vec::new();
     for spec in study.runs() {
@@ -733,19 +736,19 @@ pub fn representative<'a>(runs: &[&'a RunResult]) -> Option<&'a RunResult> {
 
 /// Write `report.md`, `runs.csv`, `figures/` and `policies/` from whatever runs have
 /// finished. Returns the report's path.
-pub fn write_report(out: &Path, static_pts: &[StaticPoint]) -> Result<PathBuf, String> {
+pub fn write_report(out: &Path, static_pts: &[StaticPoint]) -> Result<PathBuf> {
     let (study, results) = gather(out)?;
     if results.is_empty() {
-        return Err(format!(
+        return Err(Error::Study(format!(
             "{}: no finished run to report on yet",
             out.display()
-        ));
+        )));
     }
     let base = study.base()?;
     let figs = out.join("figures");
     let pols = out.join("policies");
-    std::fs::create_dir_all(&figs).map_err(|e| e.to_string())?;
-    std::fs::create_dir_all(&pols).map_err(|e| e.to_string())?;
+    std::fs::create_dir_all(&figs).at(&figs)?;
+    std::fs::create_dir_all(&pols).at(&pols)?;
     let total_steps = study.run_config(&study.runs()[0], 1)?.train.total_steps as f64;
 
     // runs.csv: one line per finished run.
@@ -768,7 +771,7 @@ pub fn write_report(out: &Path, static_pts: &[StaticPoint]) -> Result<PathBuf, S
             r.wall_s
         );
     }
-    std::fs::write(out.join("runs.csv"), csv).map_err(|e| e.to_string())?;
+    std::fs::write(out.join("runs.csv"), csv).at(&out.join("runs.csv"))?;
 
     // Per Delta_max: its runs and representative.
     struct Group<'a> {
@@ -1039,15 +1042,11 @@ pub fn write_report(out: &Path, static_pts: &[StaticPoint]) -> Result<PathBuf, S
         for f in ["del_timeseries", "del_histogram"] {
             let src = ed.join(format!("{f}.png"));
             if src.exists() {
-                std::fs::copy(&src, figs.join(format!("{f}_dmax-{}.png", g.label)))
-                    .map_err(|e| e.to_string())?;
+                std::fs::copy(&src, figs.join(format!("{f}_dmax-{}.png", g.label))).at(&src)?;
             }
         }
-        std::fs::copy(
-            out.join("runs").join(&g.rep.spec.name).join("policy.bin"),
-            pols.join(format!("dmax-{}.bin", g.label)),
-        )
-        .map_err(|e| e.to_string())?;
+        let blob = out.join("runs").join(&g.rep.spec.name).join("policy.bin");
+        std::fs::copy(&blob, pols.join(format!("dmax-{}.bin", g.label))).at(&blob)?;
     }
     line_panels_png(&figs.join("power.png"), "time [s]", &power_panels)?;
     line_panels_png(&figs.join("yaw.png"), "time [s]", &yaw_panels)?;
@@ -1289,7 +1288,7 @@ pub fn write_report(out: &Path, static_pts: &[StaticPoint]) -> Result<PathBuf, S
          `study.toml` (the plan). The run folders (`runs/`) are not committed."
     );
     let p = out.join("report.md");
-    std::fs::write(&p, md).map_err(|e| e.to_string())?;
+    std::fs::write(&p, md).at(&p)?;
     Ok(p)
 }
 
@@ -1297,7 +1296,7 @@ pub fn write_report(out: &Path, static_pts: &[StaticPoint]) -> Result<PathBuf, S
 /// per run (`trainer reproduce --out <out> --task <name>`), resources per task from the run
 /// config, run from the current folder (relative paths in the config, such as the box cache,
 /// resolve as here), and the report as a dependent job.
-pub fn slurm_script(out: &Path, exe: &str, max_parallel: usize) -> Result<String, String> {
+pub fn slurm_script(out: &Path, exe: &str, max_parallel: usize) -> Result<String> {
     let study = Study::load(out)?;
     let runs = study.runs();
     let cfg = study.run_config(&runs[0], 2)?;
@@ -1337,9 +1336,7 @@ pub fn slurm_script(out: &Path, exe: &str, max_parallel: usize) -> Result<String
         last = runs.len() - 1,
         par = max_parallel.max(1),
         list = names.join(" "),
-        cwd = std::env::current_dir()
-            .map_err(|e| e.to_string())?
-            .display(),
+        cwd = std::env::current_dir().at(Path::new("."))?.display(),
     ))
 }
 

@@ -7,6 +7,7 @@
 
 use crate::adam::Adam;
 use crate::config::SacConfig;
+use crate::error::{Error, Result};
 use tch::nn::{self, Module};
 use tch::{Kind, Tensor};
 
@@ -156,7 +157,7 @@ pub struct Losses {
 
 impl Sac {
     /// A learner for `obs_dim` observations and one action.
-    pub fn new(cfg: &SacConfig, obs_dim: i64) -> Result<Self, String> {
+    pub fn new(cfg: &SacConfig, obs_dim: i64) -> Result<Self> {
         let dev = tch::Device::Cpu;
         let actor_vs = nn::VarStore::new(dev);
         let actor = Actor::new(&actor_vs.root(), obs_dim, cfg.hidden);
@@ -166,7 +167,7 @@ impl Sac {
         let mut target_vs = nn::VarStore::new(dev);
         let q1_target = mlp(target_vs.root() / "q1", obs_dim + 1, cfg.hidden, 1);
         let q2_target = mlp(target_vs.root() / "q2", obs_dim + 1, cfg.hidden, 1);
-        target_vs.copy(&q_vs).map_err(|e| e.to_string())?;
+        target_vs.copy(&q_vs)?;
         let alpha_vs = nn::VarStore::new(dev);
         // CleanRL: a tuned coefficient starts at alpha = 1 (log_alpha = 0); a fixed one is
         // `alpha`.
@@ -338,11 +339,7 @@ impl Sac {
     }
 
     /// Restore what [`Sac::state`] and [`Sac::counters`] saved.
-    pub fn restore(
-        &mut self,
-        saved: &[(String, Tensor)],
-        counters: [i64; 4],
-    ) -> Result<(), String> {
+    pub fn restore(&mut self, saved: &[(String, Tensor)], counters: [i64; 4]) -> Result<()> {
         let map: std::collections::HashMap<&str, &Tensor> =
             saved.iter().map(|(n, t)| (n.as_str(), t)).collect();
         let state = self.state();
@@ -350,10 +347,10 @@ impl Sac {
             for (name, mut t) in state {
                 let src = map
                     .get(name.as_str())
-                    .ok_or(format!("checkpoint lacks {name}"))?;
+                    .ok_or_else(|| Error::MissingTensor(name.clone()))?;
                 t.copy_(src);
             }
-            Ok::<(), String>(())
+            Ok::<(), Error>(())
         })?;
         self.actor_opt.t = counters[0];
         self.q_opt.t = counters[1];

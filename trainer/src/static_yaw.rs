@@ -8,6 +8,7 @@
 //! (unconstrained, and each Delta_max). Points are independent, so they run on worker threads.
 
 use crate::env::FarmEnv;
+use crate::error::{Error, Result};
 use wakesteer_sim::parallel::map_in_order;
 
 /// One static setting's evaluation.
@@ -44,7 +45,7 @@ pub fn evaluate_point(
     yaw: [f64; 2],
     control_interval_s: f64,
     s: &StaticSearch,
-) -> Result<StaticPoint, String> {
+) -> Result<StaticPoint> {
     let mut env = env.clone();
     let n = env.agents_farm().turbines().len();
     let mut setpoints = vec![0.0; n];
@@ -57,7 +58,10 @@ pub fn evaluate_point(
     for k in 0..steps {
         let r = env
             .step_setpoints(&setpoints)
-            .map_err(|e| format!("static yaw {yaw:?}, step {k}: {e}"))?;
+            .map_err(|source| Error::Env {
+                at: format!("static yaw {yaw:?}, step {k}"),
+                source,
+            })?;
         let t = (k + 1) as f64 * control_interval_s;
         if t >= s.analysis_from_s {
             pa += r.power_agent_kw;
@@ -65,7 +69,7 @@ pub fn evaluate_point(
             delta += r
                 .rainflow
                 .as_ref()
-                .ok_or("the static-yaw search needs the load model")?
+                .ok_or_else(|| Error::Config("the static-yaw search needs the load model".into()))?
                 .delta_pct;
             k_an += 1;
         }
@@ -99,13 +103,13 @@ pub fn search(
     control_interval_s: f64,
     limits: &[Option<f64>],
     s: &StaticSearch,
-) -> Result<Vec<StaticPoint>, String> {
+) -> Result<Vec<StaticPoint>> {
     let axis = grid(-yaw_limit_deg, yaw_limit_deg, s.coarse_deg);
     let coarse: Vec<[f64; 2]> = axis
         .iter()
         .flat_map(|&a| axis.iter().map(move |&b| [a, b]))
         .collect();
-    let run = |pts: Vec<[f64; 2]>| -> Result<Vec<StaticPoint>, String> {
+    let run = |pts: Vec<[f64; 2]>| -> Result<Vec<StaticPoint>> {
         map_in_order(&pts, s.threads, |y| {
             evaluate_point(env, *y, control_interval_s, s)
         })

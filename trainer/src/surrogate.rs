@@ -9,6 +9,7 @@
 //! training; the standardisation is folded into the first and last layer before export, so
 //! the file maps raw inputs to kNm.
 
+use crate::error::{malformed, Error, IoAt, Result};
 use std::path::Path;
 use tch::nn::{self, Module, OptimizerConfig};
 use tch::{Device, Kind, Tensor};
@@ -111,15 +112,18 @@ struct Data {
 
 const GROUPS: [&str; 4] = ["free", "single-waked", "double-waked", "triple-waked+"];
 
-fn read_csv(path: &Path, n_inputs: usize) -> Result<(String, Data), String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+fn read_csv(path: &Path, n_inputs: usize) -> Result<(String, Data)> {
+    let text = std::fs::read_to_string(path).at(path)?;
     let mut lines = text.lines();
-    let header = lines.next().ok_or("empty file")?.to_string();
+    let header = lines
+        .next()
+        .ok_or_else(|| malformed(path, "empty file"))?
+        .to_string();
     let cols: Vec<&str> = header.split(',').collect();
     let idx = |name: &str| {
         cols.iter()
             .position(|c| *c == name)
-            .ok_or(format!("{}: no column {name}", path.display()))
+            .ok_or_else(|| malformed(path, format!("no column {name}")))
     };
     let fi: Vec<usize> = FEATURE_NAMES[..n_inputs]
         .iter()
@@ -139,12 +143,12 @@ fn read_csv(path: &Path, n_inputs: usize) -> Result<(String, Data), String> {
     for (n, line) in lines.enumerate().filter(|(_, l)| !l.trim().is_empty()) {
         let v: Vec<&str> = line.split(',').collect();
         let num = |i: usize| {
-            v.get(i).and_then(|s| s.parse::<f32>().ok()).ok_or(format!(
-                "{}: line {}: bad value in column {}",
-                path.display(),
-                n + 2,
-                cols[i]
-            ))
+            v.get(i).and_then(|s| s.parse::<f32>().ok()).ok_or_else(|| {
+                malformed(
+                    path,
+                    format!("line {}: bad value in column {}", n + 2, cols[i]),
+                )
+            })
         };
         let mut x = [0.0f32; SURROGATE_INPUTS];
         for (k, &i) in fi.iter().enumerate() {
@@ -165,10 +169,9 @@ fn read_csv(path: &Path, n_inputs: usize) -> Result<(String, Data), String> {
         d.rows.push(line.to_string());
     }
     if d.x.len() < 10 {
-        return Err(format!(
-            "{}: {} cases, need at least 10",
-            path.display(),
-            d.x.len()
+        return Err(malformed(
+            path,
+            format!("{} cases, need at least 10", d.x.len()),
         ));
     }
     Ok((header, d))
@@ -204,7 +207,7 @@ pub fn fit(
     out: &Path,
     holdout_out: Option<&Path>,
     cfg: &FitConfig,
-) -> Result<FitReport, String> {
+) -> Result<FitReport> {
     let ni = cfg.n_inputs();
     let (header, d) = read_csv(data, ni)?;
     tch::set_num_threads(1);
@@ -214,10 +217,10 @@ pub fn fit(
     boxes.sort_unstable();
     boxes.dedup();
     if boxes.len() < 2 {
-        return Err(format!(
+        return Err(Error::Fit(format!(
             "{}: all rows come from one turbulence box; the held-out split needs at least two",
             data.display()
-        ));
+        )));
     }
     {
         use rand::seq::SliceRandom;
@@ -319,8 +322,7 @@ pub fn fit(
             wd: cfg.weight_decay,
             ..Default::default()
         }
-        .build(&vs, cfg.lr)
-        .map_err(|e| e.to_string())?;
+        .build(&vs, cfg.lr)?;
         let pb = wakesteer_sim::progress::bar(cfg.epochs as u64, "fit epochs");
         for epoch in 0..cfg.epochs {
             let loss = ((net(&xt) - &yt).square() * &wt).mean(Kind::Float);
@@ -359,7 +361,14 @@ pub fn fit(
         }
 
         // Fold the standardisation into the first and last layers.
-        let (w1, b1) = (to_vec(&l1.ws), to_vec(l1.bs.as_ref().ok_or("no bias")?));
+        let (w1, b1) = (
+            to_vec(&l1.ws),
+            to_vec(
+                l1.bs
+                    .as_ref()
+                    .ok_or_else(|| Error::MissingTensor("bias".into()))?,
+            ),
+        );
         let h = cfg.hidden as usize;
         let mut w1f = vec![0.0f32; h * ni];
         let mut b1f = vec![0.0f32; h];
@@ -372,7 +381,14 @@ pub fn fit(
             }
             b1f[o] = b as f32;
         }
-        let (w3, b3) = (to_vec(&l3.ws), to_vec(l3.bs.as_ref().ok_or("no bias")?));
+        let (w3, b3) = (
+            to_vec(&l3.ws),
+            to_vec(
+                l3.bs
+                    .as_ref()
+                    .ok_or_else(|| Error::MissingTensor("bias".into()))?,
+            ),
+        );
         let w3f: Vec<f32> = w3.iter().map(|&w| (w as f64 * y_std) as f32).collect();
         let b3f = vec![(b3[0] as f64 * y_std + y_mean) as f32];
         actors.push(ActorSpec {
@@ -390,7 +406,11 @@ pub fn fit(
                     outputs: h,
                     activation: Activation::Relu,
                     weights: to_vec(&l2.ws),
-                    bias: to_vec(l2.bs.as_ref().ok_or("no bias")?),
+                    bias: to_vec(
+                        l2.bs
+                            .as_ref()
+                            .ok_or_else(|| Error::MissingTensor("bias".into()))?,
+                    ),
                 },
                 LayerSpec {
                     inputs: h,
@@ -425,8 +445,8 @@ pub fn fit(
         header: header_blob,
         actors,
     };
-    let blob = build_blob(&spec).map_err(|e| e.to_string())?;
-    std::fs::write(out, &blob).map_err(|e| format!("{}: {e}", out.display()))?;
+    let blob = build_blob(&spec)?;
+    std::fs::write(out, &blob).at(out)?;
 
     // The exported file, evaluated by sim in pure Rust, must reproduce tch.
     let sur = wakesteer_sim::loads::surrogate::DelSurrogate::open(out)?;
@@ -438,12 +458,12 @@ pub fn fit(
         rows.push_str(&format!("{},{p:.3}\n", d.rows[i]));
     }
     if worst > 1e-3 {
-        return Err(format!(
+        return Err(Error::Fit(format!(
             "exported surrogate disagrees with tch by {worst:.2e} (relative)"
-        ));
+        )));
     }
     if let Some(p) = holdout_out {
-        std::fs::write(p, rows).map_err(|e| format!("{}: {e}", p.display()))?;
+        std::fs::write(p, rows).at(p)?;
     }
     Ok(FitReport {
         n_train: train.len(),

@@ -9,6 +9,7 @@
 use crate::checkpoint;
 use crate::config::{Config, DelEstimator};
 use crate::env::{farm_config, header_for, FarmEnv};
+use crate::error::{Error, IoAt, Result};
 use crate::sac::{Batch, Losses, ReplayBuffer, Sac, UpdateNoise};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -48,9 +49,8 @@ pub fn box_spec(cfg: &Config) -> BoxSpec {
 }
 
 /// Open (or generate and cache) box `seed` of the config's pool.
-pub fn pool_box(cfg: &Config, seed: u64) -> Result<Arc<TurbulenceBox>, String> {
-    let (b, _) = pool::get_or_generate(Path::new(&cfg.env.box_cache), &box_spec(cfg), seed)
-        .map_err(|e| e.to_string())?;
+pub fn pool_box(cfg: &Config, seed: u64) -> Result<Arc<TurbulenceBox>> {
+    let (b, _) = pool::get_or_generate(Path::new(&cfg.env.box_cache), &box_spec(cfg), seed)?;
     Ok(b.shared())
 }
 
@@ -63,7 +63,7 @@ pub fn config_hash(cfg: &Config) -> u64 {
     wakesteer_export::fnv1a64(toml::to_string(&c).unwrap_or_default().as_bytes())
 }
 
-fn write_policy(cfg: &Config, learners: &[Sac], steps: usize, path: &Path) -> Result<(), String> {
+fn write_policy(cfg: &Config, learners: &[Sac], steps: usize, path: &Path) -> Result<()> {
     let provenance = Provenance {
         source: 1,
         config_hash: config_hash(cfg),
@@ -82,9 +82,8 @@ fn write_policy(cfg: &Config, learners: &[Sac], steps: usize, path: &Path) -> Re
     let blob = build_blob(&PolicySpec {
         header: header_for(&cfg.env, provenance),
         actors,
-    })
-    .map_err(|e| e.to_string())?;
-    std::fs::write(path, blob).map_err(|e| format!("{}: {e}", path.display()))
+    })?;
+    std::fs::write(path, blob).at(path)
 }
 
 /// One update of every learner with its own minibatch and noise, `threads` learners at a
@@ -129,7 +128,7 @@ fn update_learners(
 
 /// Train; writes `metrics.csv`, `config.toml`, `checkpoint/` and `policy.bin` into `out`.
 /// With `resume`, continues from `out/checkpoint` (the state at the last reset boundary).
-pub fn train(cfg: &Config, config_text: &str, out: &Path, resume: bool) -> Result<PathBuf, String> {
+pub fn train(cfg: &Config, config_text: &str, out: &Path, resume: bool) -> Result<PathBuf> {
     train_steps(cfg, config_text, out, cfg.train.total_steps, resume).map(|o| o.policy)
 }
 
@@ -165,9 +164,9 @@ pub fn train_steps(
     out: &Path,
     total_steps: usize,
     resume: bool,
-) -> Result<TrainOutcome, String> {
-    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
-    std::fs::write(out.join("config.toml"), config_text).map_err(|e| e.to_string())?;
+) -> Result<TrainOutcome> {
+    std::fs::create_dir_all(out).at(out)?;
+    std::fs::write(out.join("config.toml"), config_text).at(&out.join("config.toml"))?;
     tch::set_num_threads(cfg.train.torch_threads.max(1));
     tch::manual_seed(cfg.train.seed as i64);
     let mut rng = ChaCha8Rng::seed_from_u64(cfg.train.seed);
@@ -247,20 +246,20 @@ pub fn train_steps(
                 text.push('\n');
             }
         }
-        std::fs::write(&metrics_path, text).map_err(|e| e.to_string())?;
+        std::fs::write(&metrics_path, text).at(&metrics_path)?;
         eprintln!(
             "resuming {} from environment step {global_step}",
             out.display()
         );
         resumed_from = Some(global_step);
     } else {
-        std::fs::write(&metrics_path, format!("{header}\n")).map_err(|e| e.to_string())?;
+        std::fs::write(&metrics_path, format!("{header}\n")).at(&metrics_path)?;
     }
     let mut metrics = std::io::BufWriter::new(
         std::fs::OpenOptions::new()
             .append(true)
             .open(&metrics_path)
-            .map_err(|e| e.to_string())?,
+            .at(&metrics_path)?,
     );
     let (mut envs, mut obs) = rebuild(&mut rng);
 
@@ -313,7 +312,10 @@ pub fn train_steps(
                 .map(|h| h.join().expect("env thread"))
                 .collect::<Result<Vec<Vec<_>>, _>>()
         })
-        .map_err(|e| format!("environment step {global_step}: {e}"))?
+        .map_err(|source| Error::Env {
+            at: format!("environment step {global_step}"),
+            source,
+        })?
         .into_iter()
         .flatten()
         .collect();
@@ -378,7 +380,7 @@ pub fn train_steps(
             losses.iter().map(|l| l.actor_loss).sum::<f64>() / n_agents as f64,
             sps
         )
-        .map_err(|e| e.to_string())?;
+        .at(&metrics_path)?;
         pb.set_message(format!(
             "r_power {:+.3} | {sps:.0} env steps/s",
             mean(&|r| r.reward.r_power)
@@ -388,14 +390,14 @@ pub fn train_steps(
         if results[0].truncated {
             let episode = vector_step / e.reset_interval.max(1);
             if episode % cfg.train.checkpoint_every_episodes.max(1) == 0 {
-                metrics.flush().map_err(|e| e.to_string())?;
+                metrics.flush().at(&metrics_path)?;
                 checkpoint::save(&ckpt, &learners, &buffers, &rng, global_step, vector_step)?;
             }
             (envs, obs) = rebuild(&mut rng);
         }
     }
     pb.finish_and_clear();
-    metrics.flush().map_err(|e| e.to_string())?;
+    metrics.flush().at(&metrics_path)?;
     let policy = out.join("policy.bin");
     write_policy(cfg, &learners, global_step, &policy)?;
     // Training curves; a missing font only costs the picture, never the run.

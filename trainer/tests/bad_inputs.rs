@@ -36,3 +36,46 @@ fn trainer_refuses_meaningless_config_values_by_key() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The library's errors are typed: a caller tells a TOML mistake, a meaningless value, a
+/// missing file and a malformed checkpoint apart without reading the message.
+#[test]
+fn library_errors_say_what_kind_of_failure_they_are() {
+    use wakesteer_trainer::config::Config;
+    use wakesteer_trainer::Error;
+    assert!(matches!(
+        Config::from_toml("[env]\ntii = 0.05"),
+        Err(Error::Toml { path: None, .. })
+    ));
+    assert!(matches!(
+        Config::from_toml("[env]\nti = 5"),
+        Err(Error::Input(ref x)) if x.input == "env.ti"
+    ));
+    assert!(matches!(
+        Config::from_toml("[env]\nyaw_limit_deg = 120"),
+        Err(Error::Config(ref m)) if m.contains("env.yaw_limit_deg")
+    ));
+    let missing = std::path::Path::new("/nonexistent/wakesteer.toml");
+    match Config::load(missing) {
+        Err(Error::Io { path, .. }) => assert_eq!(path, missing),
+        other => panic!("expected Error::Io, got {other:?}"),
+    }
+    let dir = std::env::temp_dir().join(format!("wakesteer-bad-ckpt-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("state.toml"), "global_step = 3\n").unwrap();
+    let cfg = Config::from_toml("").unwrap();
+    let mut learners = vec![wakesteer_trainer::sac::Sac::new(&cfg.sac, 4).unwrap()];
+    let mut buffers = vec![wakesteer_trainer::replay::ReplayBuffer::new(16, 4)];
+    match wakesteer_trainer::checkpoint::load(&dir, &mut learners, &mut buffers) {
+        Err(Error::Malformed { path, reason }) => {
+            assert_eq!(path, dir.join("state.toml"));
+            assert!(reason.contains("rng_seed"), "{reason}");
+        }
+        other => panic!("expected Error::Malformed, got {:?}", other.map(|_| ())),
+    }
+    assert!(matches!(
+        wakesteer_trainer::reproduce::parse_seeds("3-1"),
+        Err(Error::Usage(ref m)) if m.contains("--seeds")
+    ));
+    let _ = std::fs::remove_dir_all(&dir);
+}

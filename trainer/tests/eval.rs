@@ -66,9 +66,10 @@ fn eval_reports_both_estimators_and_the_real_controller_status() {
     let md = s.markdown(&out, Some(1000), 400.0, 200.0, &cfg);
     assert!(md.contains("rainflow (load model)") && md.contains("within Delta_max"));
     // Box seeds 1..=60 are the paper config's training pool.
-    assert!(check_unseen_box(&cfg, 60)
-        .unwrap_err()
-        .contains("training pool"));
+    assert!(matches!(
+        check_unseen_box(&cfg, 60),
+        Err(wakesteer_trainer::Error::Usage(m)) if m.contains("training pool")
+    ));
     assert!(check_unseen_box(&cfg, 1000).is_ok());
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -120,7 +120,11 @@ fn study_runs_skips_resumes_and_reports() {
     // stands for a live process on this host), and a stale lock is taken over.
     let host = std::fs::read_to_string("/proc/sys/kernel/hostname").unwrap_or_default();
     std::fs::write(a.join("study.lock"), format!("{} 1\n", host.trim())).unwrap();
-    assert!(run_all(&a, exe, 1, 1).unwrap_err().contains("process 1"));
+    let err = run_all(&a, exe, 1, 1).unwrap_err();
+    assert!(
+        matches!(&err, wakesteer_trainer::Error::Study(m) if m.contains("process 1")),
+        "{err}"
+    );
     std::fs::write(a.join("study.lock"), format!("{} 999999999\n", host.trim())).unwrap();
     assert_eq!(run_all(&a, exe, 1, 1).unwrap(), (0, 4));
     assert!(!a.join("study.lock").exists(), "the lock is released");

@@ -2,6 +2,7 @@
 //! the DEL surrogate's data, export boxes, or benchmark. Each subcommand is an `Args` struct
 //! with a `run()`; the work is in the library (`wakesteer_sim`).
 
+use anyhow::{anyhow, Context};
 use clap::{Parser, Subcommand};
 
 use std::path::PathBuf;
@@ -37,18 +38,18 @@ struct GridArgs {
 
 impl GridArgs {
     /// The grid, checked (`--grid`, `--spacing`).
-    fn box_grid(&self) -> Result<BoxGrid, String> {
+    fn box_grid(&self) -> anyhow::Result<BoxGrid> {
         let g = grid_from(&self.grid, &self.spacing)?;
-        validate::box_grid("--grid", "--spacing", &g).map_err(|e| e.to_string())?;
+        validate::box_grid("--grid", "--spacing", &g)?;
         Ok(g)
     }
 }
 
 impl InflowArgs {
     /// Check `--ws` and `--ti` (the grid is checked where a box is made from it).
-    fn check(&self) -> Result<(), String> {
-        validate::wind_speed("--ws", self.ws).map_err(|e| e.to_string())?;
-        validate::turbulence_intensity("--ti", self.ti).map_err(|e| e.to_string())
+    fn check(&self) -> anyhow::Result<()> {
+        validate::wind_speed("--ws", self.ws)?;
+        Ok(validate::turbulence_intensity("--ti", self.ti)?)
     }
 }
 
@@ -286,7 +287,7 @@ struct BenchArgs {
     surrogate: Option<PathBuf>,
 }
 
-fn grid_from(g: &[usize], s: &[f64]) -> Result<BoxGrid, String> {
+fn grid_from(g: &[usize], s: &[f64]) -> anyhow::Result<BoxGrid> {
     match (g, s) {
         ([nx, ny, nz], [dx, dy, dz]) => Ok(BoxGrid {
             nx: *nx,
@@ -296,19 +297,19 @@ fn grid_from(g: &[usize], s: &[f64]) -> Result<BoxGrid, String> {
             dy: *dy,
             dz: *dz,
         }),
-        _ => Err("--grid needs nx,ny,nz and --spacing dx,dy,dz".into()),
+        _ => Err(anyhow!("--grid needs nx,ny,nz and --spacing dx,dy,dz")),
     }
 }
 
-fn load_inflow(a: &InflowArgs) -> Result<TurbulenceBox, String> {
+fn load_inflow(a: &InflowArgs) -> anyhow::Result<TurbulenceBox> {
     a.check()?;
     if let Some(p) = &a.box_file {
-        return TurbulenceBox::open(p, true).map_err(|e| e.to_string());
+        return TurbulenceBox::open(p, true).with_context(|| p.display().to_string());
     }
     if let Some(dir) = &a.hawc2_box {
         let grid = a.grid.box_grid()?;
-        let find = |c: &str| -> Result<PathBuf, String> {
-            let entries = std::fs::read_dir(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        let find = |c: &str| -> anyhow::Result<PathBuf> {
+            let entries = std::fs::read_dir(dir).with_context(|| dir.display().to_string())?;
             let mut hits: Vec<PathBuf> = entries
                 .filter_map(|e| e.ok().map(|e| e.path()))
                 .filter(|p| {
@@ -320,7 +321,7 @@ fn load_inflow(a: &InflowArgs) -> Result<TurbulenceBox, String> {
             hits.sort();
             hits.into_iter()
                 .next()
-                .ok_or_else(|| format!("{}: no *{c}.bin file", dir.display()))
+                .ok_or_else(|| anyhow!("{}: no *{c}.bin file", dir.display()))
         };
         let (u, v, w) = (find("u")?, find("v")?, find("w")?);
         let meta = BoxMeta {
@@ -331,14 +332,15 @@ fn load_inflow(a: &InflowArgs) -> Result<TurbulenceBox, String> {
             seed: 0,
             source: 1,
         };
-        return TurbulenceBox::import_hawc2([&u, &v, &w], grid, meta).map_err(|e| e.to_string());
+        return TurbulenceBox::import_hawc2([&u, &v, &w], grid, meta)
+            .with_context(|| format!("HAWC2 box in {}", dir.display()));
     }
     let spec = BoxSpec {
         grid: a.grid.box_grid()?,
         ..BoxSpec::paper(a.ws, a.ti)
     };
     let dir = a.cache.clone().unwrap_or_else(pool::default_cache_dir);
-    let (b, made) = pool::get_or_generate(&dir, &spec, a.seed).map_err(|e| e.to_string())?;
+    let (b, made) = pool::get_or_generate(&dir, &spec, a.seed)?;
     if made {
         eprintln!(
             "generated and cached {}",
@@ -351,7 +353,7 @@ fn load_inflow(a: &InflowArgs) -> Result<TurbulenceBox, String> {
 use wakesteer_sim::progress::bar;
 
 impl RunArgs {
-    fn run(self) -> Result<(), String> {
+    fn run(self) -> anyhow::Result<()> {
         let RunArgs {
             mut yaw,
             duration,
@@ -374,8 +376,7 @@ impl RunArgs {
         cfg.turbines_xy_m = match &layout {
             None => FarmConfig::inline_row(yaw.len(), spacing_d),
             Some(l) => {
-                let fixed =
-                    wakesteer_sim::layout::load("--layout", l).map_err(|e| e.to_string())?;
+                let fixed = wakesteer_sim::layout::load("--layout", l)?;
                 wakesteer_sim::layout::to_wind_frame(&fixed, wd)
             }
         };
@@ -383,12 +384,12 @@ impl RunArgs {
         if yaw.len() == 1 && n > 1 {
             yaw = vec![yaw[0]; n];
         } else if yaw.len() != n {
-            return Err(format!(
+            return Err(anyhow!(
                 "--yaw: {} offsets for {n} turbines (give one per turbine, or one for all)",
                 yaw.len()
             ));
         }
-        validate::wind_direction("--wd", wd).map_err(|e| e.to_string())?;
+        validate::wind_direction("--wd", wd)?;
         cfg.wd_deg = wd;
         cfg.ws_ms = inflow.ws;
         cfg.ti = inflow.ti;
@@ -400,7 +401,7 @@ impl RunArgs {
             validate::spacing_d("--spacing-d", spacing_d)?;
             validate::yaw_offsets("--yaw", &yaw, cfg.yaw_limit_deg)
         };
-        check().map_err(|e| e.to_string())?;
+        check()?;
         let turb = load_inflow(&inflow)?.shared();
         let span = wakesteer_sim::layout::lateral_span_m(&cfg.turbines_xy_m);
         if span + ROTOR_DIAMETER_M > turb.grid().ly() {
@@ -417,7 +418,7 @@ impl RunArgs {
         }
         farm.set_yaw_setpoints(&yaw);
         let mut w = std::io::BufWriter::new(
-            std::fs::File::create(&out).map_err(|e| format!("{}: {e}", out.display()))?,
+            std::fs::File::create(&out).with_context(|| out.display().to_string())?,
         );
         let steps = (duration / dt).round() as u64;
         let pb = bar(steps, "simulating");
@@ -427,7 +428,7 @@ impl RunArgs {
         };
         let summary =
             wakesteer_sim::run::run_farm(&mut farm, steps, &outputs, &mut w, || pb.inc(1))
-                .map_err(|e| format!("{}: {e}", out.display()))?;
+                .with_context(|| out.display().to_string())?;
         pb.finish_and_clear();
         let list = |v: &[f64]| {
             v.iter()
@@ -455,7 +456,7 @@ impl RunArgs {
         }
         let series = summary.series;
         if let Some(p) = plot {
-            wakesteer_sim::plot::power_yaw_png(&p, &series).map_err(|e| format!("plot: {e}"))?;
+            wakesteer_sim::plot::power_yaw_png(&p, &series).context("plot")?;
             println!("wrote {}", p.display());
         }
         Ok(())
@@ -463,7 +464,7 @@ impl RunArgs {
 }
 
 impl BoxesArgs {
-    fn run(self) -> Result<(), String> {
+    fn run(self) -> anyhow::Result<()> {
         let BoxesArgs {
             count,
             seed,
@@ -472,8 +473,8 @@ impl BoxesArgs {
             ws,
             ti,
         } = self;
-        validate::wind_speed("--ws", ws).map_err(|e| e.to_string())?;
-        validate::turbulence_intensity("--ti", ti).map_err(|e| e.to_string())?;
+        validate::wind_speed("--ws", ws)?;
+        validate::turbulence_intensity("--ti", ti)?;
         let spec = BoxSpec {
             grid: grid.box_grid()?,
             mann: MannParams::default(),
@@ -483,8 +484,7 @@ impl BoxesArgs {
         let pb = bar(count as u64, "boxes");
         let (mut made, mut reused) = (0, 0);
         for k in 0..count as u64 {
-            let (_, generated) =
-                pool::get_or_generate(&out, &spec, seed + k).map_err(|e| e.to_string())?;
+            let (_, generated) = pool::get_or_generate(&out, &spec, seed + k)?;
             if generated {
                 made += 1
             } else {
@@ -499,7 +499,7 @@ impl BoxesArgs {
 }
 
 impl LoadsDatasetArgs {
-    fn run(self) -> Result<(), String> {
+    fn run(self) -> anyhow::Result<()> {
         let LoadsDatasetArgs {
             cases,
             seed,
@@ -512,7 +512,7 @@ impl LoadsDatasetArgs {
             random_farm_cases, simulate_farm_case, FARM_CSV_HEADER,
         };
         if boxes == 0 || cases == 0 {
-            return Err("--cases and --boxes must be > 0".into());
+            return Err(anyhow!("--cases and --boxes must be > 0"));
         }
         let pb = bar(boxes as u64, "base boxes");
         let base = BaseBoxes::generate_on(
@@ -541,7 +541,7 @@ impl LoadsDatasetArgs {
             text.push_str(&r);
             text.push('\n');
         }
-        std::fs::write(&out, text).map_err(|e| format!("{}: {e}", out.display()))?;
+        std::fs::write(&out, text).with_context(|| out.display().to_string())?;
         println!(
             "wrote {} ({cases} farm cases, {n_rows} turbine-windows, {boxes} boxes)",
             out.display()
@@ -551,7 +551,7 @@ impl LoadsDatasetArgs {
 }
 
 impl LoadsCaseArgs {
-    fn run(self) -> Result<(), String> {
+    fn run(self) -> anyhow::Result<()> {
         let LoadsCaseArgs {
             ws,
             ti,
@@ -563,7 +563,7 @@ impl LoadsCaseArgs {
         let up = match upstream.as_deref() {
             None => None,
             Some([a, b, c]) => Some((*a, *b, *c)),
-            Some(_) => return Err("--upstream needs spacing_d,offset_d,yaw_deg".into()),
+            Some(_) => return Err(anyhow!("--upstream needs spacing_d,offset_d,yaw_deg")),
         };
         let base = BaseBoxes::generate(boxes, 1);
         println!("{CSV_HEADER}");
@@ -588,7 +588,7 @@ impl LoadsCaseArgs {
 }
 
 impl SurrogateCheckArgs {
-    fn run(self) -> Result<(), String> {
+    fn run(self) -> anyhow::Result<()> {
         let SurrogateCheckArgs {
             surrogate,
             conditions,
@@ -610,7 +610,7 @@ impl SurrogateCheckArgs {
         let sur = wakesteer_sim::loads::surrogate::DelSurrogate::open(&surrogate)?;
         if let Some(rows) = from_rows {
             let text =
-                std::fs::read_to_string(&rows).map_err(|e| format!("{}: {e}", rows.display()))?;
+                std::fs::read_to_string(&rows).with_context(|| rows.display().to_string())?;
             let (stats, _) = wakesteer_sim::loads::check::agreement_from_rows(&text, &sur)?;
             for ((ws, ti), s) in stats {
                 println!(
@@ -625,22 +625,21 @@ impl SurrogateCheckArgs {
             .map(|c| {
                 let (a, b) = c
                     .split_once(':')
-                    .ok_or(format!("--conditions: '{c}' is not ws:ti"))?;
+                    .ok_or_else(|| anyhow!("--conditions: '{c}' is not ws:ti"))?;
                 Ok(CheckCondition {
                     ws_ms: a
                         .parse()
-                        .map_err(|_| format!("--conditions: bad ws in '{c}'"))?,
+                        .map_err(|_| anyhow!("--conditions: bad ws in '{c}'"))?,
                     ti: b
                         .parse()
-                        .map_err(|_| format!("--conditions: bad ti in '{c}'"))?,
+                        .map_err(|_| anyhow!("--conditions: bad ti in '{c}'"))?,
                 })
             })
-            .collect::<Result<_, String>>()?;
+            .collect::<anyhow::Result<_>>()?;
         let seeds: Vec<u64> = (0..boxes as u64).map(|k| box_seed + k).collect();
         let open = |c: CheckCondition, seed: u64| {
             pool::get_or_generate(&cache, &BoxSpec::paper(c.ws_ms, c.ti), seed)
                 .map(|(b, _)| b.shared())
-                .map_err(|e| e.to_string())
         };
         let pb = bar((conds.len() * boxes) as u64, "boxes checked");
         let settings = default_settings();
@@ -658,13 +657,13 @@ impl SurrogateCheckArgs {
         pb.finish_and_clear();
         let md = report.markdown();
         println!("{md}");
-        std::fs::write(&out, report.csv()).map_err(|e| format!("{}: {e}", out.display()))?;
+        std::fs::write(&out, report.csv()).with_context(|| out.display().to_string())?;
         if let Some(p) = md_out {
-            std::fs::write(&p, &md).map_err(|e| format!("{}: {e}", p.display()))?;
+            std::fs::write(&p, &md).with_context(|| p.display().to_string())?;
         }
         if let Some(p) = rows_out {
             std::fs::write(&p, report.recorded_rows(rows_boxes, rows_every))
-                .map_err(|e| format!("{}: {e}", p.display()))?;
+                .with_context(|| p.display().to_string())?;
         }
         if let Some(p) = plot {
             use wakesteer_sim::plot::{scatter_png, ScatterPanel};
@@ -731,10 +730,10 @@ impl SurrogateCheckArgs {
 }
 
 impl Hawc2ExportArgs {
-    fn run(self) -> Result<(), String> {
+    fn run(self) -> anyhow::Result<()> {
         let Hawc2ExportArgs { inflow, out } = self;
         let b = load_inflow(&inflow)?;
-        let paths = b.export_hawc2(&out, "").map_err(|e| e.to_string())?;
+        let paths = b.export_hawc2(&out, "")?;
         let g = b.grid();
         println!(
             "wrote {} ({}x{}x{}, spacing {},{},{} m)",
@@ -751,7 +750,7 @@ impl Hawc2ExportArgs {
 }
 
 impl BenchArgs {
-    fn run(self) -> Result<(), String> {
+    fn run(self) -> anyhow::Result<()> {
         let BenchArgs {
             duration,
             no_box_gen,
@@ -765,7 +764,7 @@ impl BenchArgs {
     }
 }
 
-fn run(cli: Cli) -> Result<(), String> {
+fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Run(a) => a.run(),
         Command::Boxes(a) => a.run(),
@@ -781,7 +780,7 @@ fn main() -> ExitCode {
     match run(Cli::parse()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e}");
+            eprintln!("error: {e:#}");
             ExitCode::FAILURE
         }
     }

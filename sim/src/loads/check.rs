@@ -7,7 +7,7 @@
 use super::sliding::FarmLoads;
 use super::surrogate::DelSurrogate;
 use crate::farm::{Farm, FarmConfig, FarmModels};
-use crate::turbulence_box::TurbulenceBox;
+use crate::turbulence_box::{BoxError, TurbulenceBox};
 use std::sync::Arc;
 
 /// A flow condition of the check.
@@ -250,14 +250,14 @@ pub struct CheckReport {
 pub fn run_check(
     conditions: &[CheckCondition],
     box_seeds: &[u64],
-    open_box: &(dyn Fn(CheckCondition, u64) -> Result<Arc<TurbulenceBox>, String> + Sync),
+    open_box: &(dyn Fn(CheckCondition, u64) -> Result<Arc<TurbulenceBox>, BoxError> + Sync),
     surrogate: &DelSurrogate,
     settings: &[[f64; 2]],
     duration_s: f64,
     analysis_from_s: f64,
     threads: usize,
     progress: &(dyn Fn() + Sync),
-) -> Result<CheckReport, String> {
+) -> Result<CheckReport, BoxError> {
     let jobs: Vec<(usize, u64)> = (0..conditions.len())
         .flat_map(|c| box_seeds.iter().map(move |&s| (c, s)))
         .collect();
@@ -480,9 +480,29 @@ pub struct CheckStats {
 pub fn agreement_from_rows(
     text: &str,
     surrogate: &DelSurrogate,
-) -> Result<(Vec<ConditionStats>, f64), String> {
+) -> Result<(Vec<ConditionStats>, f64), RowsError> {
     let (stats, _, worst) = agreement_detail_from_rows(text, surrogate)?;
     Ok((stats, worst))
+}
+
+/// A recorded rows file (`--rows-out`) that cannot be read.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum RowsError {
+    /// No header line.
+    #[error("empty rows file")]
+    Empty,
+    /// A column the surrogate or the check needs is not in the header.
+    #[error("rows file: no column {0}")]
+    MissingColumn(String),
+    /// A field is missing or not a number.
+    #[error("rows file: line {line}: bad column {column}")]
+    BadValue {
+        /// 1-based line number.
+        line: usize,
+        /// The column's name.
+        column: String,
+    },
 }
 
 /// One setting's line of [`agreement_detail_from_rows`]: (condition, setting index or -1 for
@@ -493,16 +513,16 @@ pub type RowsDetail = ((f64, f64), i64, f64, f64, Vec<f64>, Vec<f64>);
 pub fn agreement_detail_from_rows(
     text: &str,
     surrogate: &DelSurrogate,
-) -> Result<(Vec<ConditionStats>, Vec<RowsDetail>, f64), String> {
+) -> Result<(Vec<ConditionStats>, Vec<RowsDetail>, f64), RowsError> {
     let mut detail = Vec::new();
     use std::collections::BTreeMap;
     let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().ok_or("empty rows file")?.split(',').collect();
+    let header: Vec<&str> = lines.next().ok_or(RowsError::Empty)?.split(',').collect();
     let col = |n: &str| {
         header
             .iter()
             .position(|c| *c == n)
-            .ok_or(format!("rows file: no column {n}"))
+            .ok_or_else(|| RowsError::MissingColumn(n.to_string()))
     };
     let (cw, ct, cb, cs, ctt, ctu) = (
         col("ws_ms")?,
@@ -524,12 +544,13 @@ pub fn agreement_detail_from_rows(
     let mut worst_file = 0.0f64;
     for (k, l) in lines.enumerate().filter(|(_, l)| !l.trim().is_empty()) {
         let v: Vec<&str> = l.split(',').collect();
-        let num = |i: usize| -> Result<f64, String> {
-            v.get(i).and_then(|s| s.parse::<f64>().ok()).ok_or(format!(
-                "rows file: line {}: bad column {}",
-                k + 2,
-                header[i]
-            ))
+        let num = |i: usize| -> Result<f64, RowsError> {
+            v.get(i)
+                .and_then(|s| s.parse::<f64>().ok())
+                .ok_or_else(|| RowsError::BadValue {
+                    line: k + 2,
+                    column: header[i].to_string(),
+                })
         };
         let mut x = [0f32; super::surrogate::SURROGATE_INPUTS];
         for (j, &c) in fcols.iter().enumerate() {

@@ -10,9 +10,9 @@
 //! and last layers by `trainer surrogate fit`, so evaluation is just the network.
 
 use crate::sensors::SectorInputs;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use wakesteer_export::AlignedBytes;
-use wakesteer_runtime::{Activation, ActorView, LayerView, Policy};
+use wakesteer_runtime::{Activation, ActorView, BlobError, LayerView, Policy};
 
 /// Inputs: ws left, right, top, bottom (m/s), TI left, right, top, bottom, yaw (deg),
 /// std of (left - right) and of (top - bottom) sector-mean wind speed (m/s).
@@ -65,16 +65,66 @@ pub fn features(s: &SectorInputs, yaw_deg: f64) -> [f32; SURROGATE_INPUTS] {
     ]
 }
 
+/// Why a surrogate file could not be used.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum SurrogateError {
+    /// The file could not be read.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// What the file system said.
+        source: std::io::Error,
+    },
+    /// The bytes are not a valid blob.
+    #[error("{}{source}", display_prefix(path))]
+    Blob {
+        /// The file, when read from one.
+        path: Option<PathBuf>,
+        /// What the blob reader said.
+        source: BlobError,
+    },
+    /// A valid blob, but not a DEL surrogate's shape.
+    #[error("{}not a DEL surrogate: {reason}", display_prefix(path))]
+    NotASurrogate {
+        /// The file, when read from one.
+        path: Option<PathBuf>,
+        /// Which dimension is wrong.
+        reason: String,
+    },
+}
+
+fn display_prefix(path: &Option<PathBuf>) -> String {
+    path.as_ref()
+        .map(|p| format!("{}: ", p.display()))
+        .unwrap_or_default()
+}
+
 impl DelSurrogate {
     /// Load and validate a surrogate file.
-    pub fn open(path: &Path) -> Result<Self, String> {
-        let bytes = AlignedBytes::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
-        Self::from_aligned(bytes).map_err(|e| format!("{}: {e}", path.display()))
+    pub fn open(path: &Path) -> Result<Self, SurrogateError> {
+        let bytes = AlignedBytes::read(path).map_err(|source| SurrogateError::Io {
+            path: path.into(),
+            source,
+        })?;
+        Self::from_aligned(bytes).map_err(|e| match e {
+            SurrogateError::Blob { source, .. } => SurrogateError::Blob {
+                path: Some(path.into()),
+                source,
+            },
+            SurrogateError::NotASurrogate { reason, .. } => SurrogateError::NotASurrogate {
+                path: Some(path.into()),
+                reason,
+            },
+            other => other,
+        })
     }
 
     /// From blob bytes.
-    pub fn from_aligned(bytes: AlignedBytes) -> Result<Self, String> {
-        let p = Policy::from_bytes(bytes.as_bytes()).map_err(|e| e.to_string())?;
+    pub fn from_aligned(bytes: AlignedBytes) -> Result<Self, SurrogateError> {
+        let p = Policy::from_bytes(bytes.as_bytes())
+            .map_err(|source| SurrogateError::Blob { path: None, source })?;
         let input_dim = p.header().input_dim as usize;
         let outputs_one = p
             .actors()
@@ -84,11 +134,14 @@ impl DelSurrogate {
             || p.actors().is_empty()
             || !outputs_one
         {
-            return Err(format!(
-                "not a DEL surrogate: input_dim {} (want {SURROGATE_INPUTS} or {PAPER_INPUTS}), {} networks (want at least one, each with one output)",
-                p.header().input_dim,
-                p.actors().len()
-            ));
+            return Err(SurrogateError::NotASurrogate {
+                path: None,
+                reason: format!(
+                    "input_dim {} (want {SURROGATE_INPUTS} or {PAPER_INPUTS}), {} networks (want at least one, each with one output)",
+                    p.header().input_dim,
+                    p.actors().len()
+                ),
+            });
         }
         let members = p
             .actors()

@@ -107,3 +107,90 @@ pub fn run(
         );
     }
 }
+
+/// One line of [`scaling`]: a layout's cost per simulated second.
+#[derive(Clone, Debug)]
+pub struct ScalingRow {
+    /// The layout as given (`row3`, `grid3x3`, `lillgrund`, a CSV path).
+    pub layout: String,
+    /// Turbines.
+    pub n_turbines: usize,
+    /// CPU seconds of one thread per simulated second (one farm, powers and sensors every
+    /// step, yaw offsets of 10 deg everywhere, so that wakes are deflected).
+    pub cpu_s_per_sim_s: f64,
+    /// Wake crossings evaluated per step (source-rotor pairs that reach a rotor).
+    pub wakes_per_step: f64,
+}
+
+impl ScalingRow {
+    /// CPU per simulated second and turbine.
+    pub fn per_turbine(&self) -> f64 {
+        self.cpu_s_per_sim_s / self.n_turbines as f64
+    }
+}
+
+/// Cost of one farm per simulated second for each layout (wind from `wd_deg`), each
+/// measured on the calling thread's CPU clock after a spin-up of `spin_up_s` (so that every
+/// wake has reached the last rotor) over `duration_s` simulated seconds, on the paper's box.
+pub fn scaling(
+    layouts: &[String],
+    wd_deg: f64,
+    spin_up_s: f64,
+    duration_s: f64,
+    turb: std::sync::Arc<crate::TurbulenceBox>,
+) -> Result<Vec<ScalingRow>, crate::validate::InvalidInput> {
+    let mut rows = Vec::new();
+    for name in layouts {
+        let fixed = crate::layout::load("--layout", name)?;
+        let mut cfg = FarmConfig::paper(6.0);
+        cfg.turbines_xy_m = crate::layout::to_wind_frame(&fixed, wd_deg);
+        cfg.wd_deg = wd_deg;
+        let n = cfg.turbines_xy_m.len();
+        let models = Arc::new(FarmModels::new(&cfg, 1));
+        let mut farm = Farm::new(cfg.clone(), turb.clone(), models);
+        farm.set_yaw_setpoints(&vec![10.0; n]);
+        for _ in 0..(spin_up_s / cfg.dt_s) as usize {
+            farm.step();
+        }
+        let steps = ((duration_s / cfg.dt_s) as usize).max(1);
+        let mut wakes = 0usize;
+        let t0 = thread_cpu_s();
+        for _ in 0..steps {
+            farm.step();
+        }
+        let cpu = (thread_cpu_s() - t0) / (steps as f64 * cfg.dt_s);
+        let mut buf = Vec::new();
+        for i in 0..n {
+            farm.rotor_wakes(i, &mut buf);
+            wakes += buf.len();
+        }
+        rows.push(ScalingRow {
+            layout: name.clone(),
+            n_turbines: n,
+            cpu_s_per_sim_s: cpu,
+            wakes_per_step: wakes as f64,
+        });
+    }
+    Ok(rows)
+}
+
+/// The scaling table as Markdown, per-turbine cost relative to the first row.
+pub fn scaling_markdown(rows: &[ScalingRow]) -> String {
+    let base = rows.first().map_or(1.0, ScalingRow::per_turbine);
+    let mut s = String::from(
+        "| layout | turbines | wakes reaching a rotor (last step) | us CPU per simulated s | per turbine | per turbine vs first | faster than real time |\n|---|---|---|---|---|---|---|\n",
+    );
+    for r in rows {
+        s.push_str(&format!(
+            "| {} | {} | {:.0} | {:.0} | {:.1} | {:.2}x | {:.0}x |\n",
+            r.layout,
+            r.n_turbines,
+            r.wakes_per_step,
+            r.cpu_s_per_sim_s * 1e6,
+            r.per_turbine() * 1e6,
+            r.per_turbine() / base,
+            1.0 / r.cpu_s_per_sim_s
+        ));
+    }
+    s
+}

@@ -6,7 +6,9 @@
 //!
 //! Presets: `row3` (the paper's case: three SWT-2.3-93 at 6 D in a west-east row, so that at
 //! 270 deg the wind frame is exactly today's inline row) and `lillgrund` (the 48 turbines of
-//! the Lillgrund offshore farm, UTM metres, `sim/data/lillgrund_layout.csv`).
+//! the Lillgrund offshore farm, UTM metres, `sim/data/lillgrund_layout.csv`), and
+//! `grid<C>x<R>` (C turbines west-east by R rows south-north, 5 D apart both ways: `grid3x3`
+//! is nine turbines, three rows of three in the wind at 270 deg).
 
 use crate::farm::FarmConfig;
 use crate::validate::InvalidInput;
@@ -20,8 +22,27 @@ pub fn preset(name: &str) -> Option<Vec<(f64, f64)>> {
     match name {
         "row3" => Some(FarmConfig::inline_row(3, 6.0)),
         "lillgrund" => parse_csv(LILLGRUND_CSV).ok(),
-        _ => None,
+        _ => grid_preset(name, GRID_SPACING_D),
     }
+}
+
+/// Spacing of the `grid<C>x<R>` presets, rotor diameters, both ways.
+pub const GRID_SPACING_D: f64 = 5.0;
+
+/// `grid<C>x<R>`: C columns west-east by R rows south-north at `spacing_d` rotor diameters
+/// (at most 16 x 16).
+fn grid_preset(name: &str, spacing_d: f64) -> Option<Vec<(f64, f64)>> {
+    let (c, r) = name.strip_prefix("grid")?.split_once('x')?;
+    let (c, r): (usize, usize) = (c.parse().ok()?, r.parse().ok()?);
+    if !(1..=16).contains(&c) || !(1..=16).contains(&r) {
+        return None;
+    }
+    let s = spacing_d * crate::turbine::ROTOR_DIAMETER_M;
+    Some(
+        (0..r)
+            .flat_map(|row| (0..c).map(move |col| (col as f64 * s, row as f64 * s)))
+            .collect(),
+    )
 }
 
 /// A layout CSV that is not `x_m,y_m` rows of finite numbers.
@@ -82,7 +103,9 @@ pub fn load(input: &str, spec: &str) -> Result<Vec<(f64, f64)>, InvalidInput> {
     let text = std::fs::read_to_string(Path::new(spec)).map_err(|e| InvalidInput {
         input: input.into(),
         value: spec.into(),
-        expected: format!("a preset (row3, lillgrund) or a readable x_m,y_m CSV file ({e})"),
+        expected: format!(
+            "a preset (row3, lillgrund, grid<C>x<R>) or a readable x_m,y_m CSV file ({e})"
+        ),
     })?;
     parse_csv(&text).map_err(|e| InvalidInput {
         input: input.into(),
@@ -146,6 +169,20 @@ mod tests {
     fn row3_at_270_is_the_inline_row_bit_for_bit() {
         let w = to_wind_frame(&preset("row3").unwrap(), 270.0);
         assert_eq!(w, FarmConfig::inline_row(3, 6.0));
+    }
+
+    #[test]
+    fn grid_presets_are_rows_of_columns_at_five_diameters() {
+        let g = preset("grid3x2").unwrap();
+        assert_eq!(g.len(), 6);
+        assert_eq!(g[1], (5.0 * 93.0, 0.0));
+        assert_eq!(g[3], (0.0, 5.0 * 93.0));
+        assert!(preset("grid0x3").is_none());
+        assert!(preset("gridAx3").is_none());
+        assert!(preset("grid17x1").is_none());
+        // At 270 deg the columns are along the wind: three turbines at x = 0.
+        let w = to_wind_frame(&preset("grid3x3").unwrap(), 270.0);
+        assert_eq!(w.iter().filter(|p| p.0 == 0.0).count(), 3);
     }
 
     #[test]

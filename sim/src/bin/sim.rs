@@ -114,7 +114,7 @@ struct RunArgs {
     /// Simulator step, s.
     #[arg(long, default_value_t = 1.0)]
     dt: f64,
-    /// Layout: a preset (row3, lillgrund) or a CSV of x_m,y_m in any fixed frame (x east,
+    /// Layout: a preset (row3, lillgrund, grid<C>x<R> at 5 D) or a CSV of x_m,y_m in any fixed frame (x east,
     /// y north, e.g. UTM). Default: an inline row of --yaw's length at --spacing-d.
     #[arg(long)]
     layout: Option<String>,
@@ -285,6 +285,17 @@ struct BenchArgs {
     /// Also time the DEL surrogate in this file.
     #[arg(long)]
     surrogate: Option<PathBuf>,
+    /// Instead, the cost of one farm per layout (comma-separated presets or CSV files, e.g.
+    /// row3,grid3x3,grid5x5,lillgrund): CPU per simulated second, per turbine, and the
+    /// ratio to the first layout, in one run.
+    #[arg(long, value_delimiter = ',')]
+    layout: Vec<String>,
+    /// Wind direction for --layout, deg.
+    #[arg(long, default_value_t = 270.0)]
+    wd: f64,
+    /// Box cache for --layout (the paper's 4096x64x64 box, seed 1).
+    #[arg(long)]
+    cache: Option<PathBuf>,
 }
 
 fn grid_from(g: &[usize], s: &[f64]) -> anyhow::Result<BoxGrid> {
@@ -755,7 +766,23 @@ impl BenchArgs {
             duration,
             no_box_gen,
             surrogate,
+            layout,
+            wd,
+            cache,
         } = self;
+        if !layout.is_empty() {
+            validate::wind_direction("--wd", wd)?;
+            let dir = cache.unwrap_or_else(pool::default_cache_dir);
+            let (b, _) = pool::get_or_generate(&dir, &BoxSpec::paper(10.0, 0.05), 1)?;
+            let spin_up = 900.0;
+            let rows = wakesteer_sim::bench::scaling(&layout, wd, spin_up, duration, b.shared())?;
+            println!(
+                "sim bench --layout (one farm, 10 m/s, TI 5 %, yaw 10 deg everywhere, wd {wd} deg, \
+                 {duration} s simulated after {spin_up} s spin-up, one thread)"
+            );
+            print!("{}", wakesteer_sim::bench::scaling_markdown(&rows));
+            return Ok(());
+        }
         let s = surrogate
             .map(|p| wakesteer_sim::loads::surrogate::DelSurrogate::open(&p))
             .transpose()?;

@@ -27,6 +27,7 @@ use crate::turbulence_box::TurbulenceBox;
 use std::collections::VecDeque;
 use std::sync::Arc;
 use wake_field::Particle;
+pub use wake_field::{RotorWakes, WakeCrossing};
 
 /// One simulated farm (`Clone` copies the flow state and shares the box and the models: a
 /// developed farm can be cached and restarted from).
@@ -43,6 +44,8 @@ pub struct Farm {
     yaw_windows: Vec<SlidingMean>,
     small_std: f64,
     wakes_arrived_at_s: Option<f64>,
+    /// Reused by each step's rotor evaluations (no allocation per step).
+    wake_buf: RotorWakes,
 }
 
 impl Farm {
@@ -78,6 +81,7 @@ impl Farm {
             sensor_pts: sector_points(),
             yaw_windows: vec![SlidingMean::new(window); n],
             wakes_arrived_at_s: None,
+            wake_buf: Vec::new(),
             cfg,
             turb,
             models,

@@ -109,12 +109,20 @@ impl Farm {
 
     pub(crate) fn update_turbines(&mut self) {
         let radius = 0.5 * ROTOR_DIAMETER_M;
+        let mut wakes = std::mem::take(&mut self.wake_buf);
         for i in 0..self.turbines.len() {
             let (x, y) = (self.turbines[i].x_m, self.turbines[i].y_m);
+            // Rotor and sensor points all lie within one radius of the hub.
+            self.wakes_reaching(i, 1.0, &mut wakes);
+            let waked_u = |py: f64, pz: f64| {
+                let (yy, zz) = (y + py * radius, HUB_HEIGHT_M + pz * radius);
+                let (bx, by, bz) = self.box_coords(x, yy, zz);
+                self.waked_u_with(&wakes, yy, zz, bx, by, bz).0
+            };
             let mut ws = 0.0;
             let mut centre = self.cfg.ws_ms;
             for &(py, pz, w) in self.models.rotor.points() {
-                let (u, _) = self.waked_u(i, x, y + py * radius, HUB_HEIGHT_M + pz * radius);
+                let u = waked_u(py, pz);
                 ws += w * u;
                 if py == 0.0 && pz == 0.0 {
                     centre = u;
@@ -122,9 +130,7 @@ impl Farm {
             }
             let mut sensor_u = [0.0f32; 60];
             for (k, &(py, pz)) in self.sensor_pts.iter().enumerate() {
-                sensor_u[k] = self
-                    .waked_u(i, x, y + py * radius, HUB_HEIGHT_M + pz * radius)
-                    .0 as f32;
+                sensor_u[k] = waked_u(py, pz) as f32;
             }
             self.sensors[i].push(&sensor_u);
             let yaw_now = self.turbines[i].actuator.yaw_deg;
@@ -144,5 +150,6 @@ impl Farm {
             // Meteorological direction: flow toward +y (left) means wind from the right.
             t.nacelle_wd_deg = (self.cfg.wd_deg - v.atan2(centre).to_degrees()).rem_euclid(360.0);
         }
+        self.wake_buf = wakes;
     }
 }

@@ -7,6 +7,24 @@ use super::Farm;
 use crate::turbine::{HUB_HEIGHT_M, ROTOR_DIAMETER_M};
 use crate::wake::ParticleMotionInput;
 
+/// A wake where it crosses one rotor's plane (see [`Farm::wake_crossing`]).
+#[derive(Clone, Copy, Debug)]
+pub struct WakeCrossing {
+    source: usize,
+    /// Distance downstream of the source rotor, R.
+    x_r: f64,
+    /// Interpolation weight of the downstream particle `a` (0 at `b`).
+    s: f64,
+    yc: f64,
+    zc: f64,
+    /// (ct, cos yaw at release, emitting wind speed) of the bracketing particles.
+    a: (f64, f64, f64),
+    b: (f64, f64, f64),
+}
+
+/// The wakes that reach one rotor in one flow step ([`Farm::rotor_wakes`]).
+pub type RotorWakes = Vec<WakeCrossing>;
+
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Particle {
     pub(crate) x: f64,
@@ -43,9 +61,11 @@ impl Farm {
         [self.cfg.ws_ms + u, v, w]
     }
 
-    /// Wake deficit of turbine `j`'s wake at a point: (deficit m/s, deficit fraction,
-    /// radial derivative per R, emitting wind speed).
-    pub(crate) fn wake_at(&self, j: usize, x: f64, y: f64, z: f64) -> Option<(f64, f64, f64, f64)> {
+    /// Where turbine `j`'s wake crosses the plane `x` (m): the two particles that bracket
+    /// `x` and the interpolated centre; `None` upstream of the rotor or beyond the wake's
+    /// end. Every point of a rotor lies in one such plane, so this is done once per
+    /// (source, rotor) pair and step, not once per point.
+    pub(crate) fn wake_crossing(&self, j: usize, x: f64) -> Option<WakeCrossing> {
         let t = &self.turbines[j];
         if x <= t.x_m {
             return None;
@@ -73,48 +93,87 @@ impl Farm {
         let (a, b) = (get(k - 1), get(k));
         let span = a.x - b.x;
         let s = if span > 0.0 { (x - b.x) / span } else { 0.0 };
-        let yc = b.y + s * (a.y - b.y);
-        let zc = b.z + s * (a.z - b.z);
         let radius = 0.5 * ROTOR_DIAMETER_M;
-        let r_r = ((y - yc).powi(2) + (z - zc).powi(2)).sqrt() / radius;
-        let eval = |p: &Particle| {
-            let (d, dd) = self.models.deficit.deficit((x - t.x_m) / radius, p.ct, r_r);
-            let proj = p.cos_yaw;
-            (d * proj, dd * proj, p.u_emit)
+        Some(WakeCrossing {
+            source: j,
+            x_r: (x - t.x_m) / radius,
+            s,
+            yc: b.y + s * (a.y - b.y),
+            zc: b.z + s * (a.z - b.z),
+            a: (a.ct, a.cos_yaw, a.u_emit),
+            b: (b.ct, b.cos_yaw, b.u_emit),
+        })
+    }
+
+    /// Whether a crossing can touch any point within `reach_r` radii of the hub at (y, z):
+    /// a wake whose centre is beyond the deficit's radial extent from all of them adds
+    /// exactly zero deficit and zero added turbulence, so skipping it changes no bit.
+    fn reaches(&self, c: &WakeCrossing, y: f64, z: f64, reach_r: f64) -> bool {
+        let radius = 0.5 * ROTOR_DIAMETER_M;
+        let d_r = ((y - c.yc).powi(2) + (z - c.zc).powi(2)).sqrt() / radius;
+        // The margin absorbs rounding in the triangle inequality.
+        d_r - reach_r < self.models.deficit.radial_extent_r() - 1e-6
+    }
+
+    /// The wakes that reach turbine `i`'s rotor points (all within `reach_r` radii of the
+    /// hub), in source order, into `out` (cleared first; no allocation once it has grown).
+    pub(crate) fn wakes_reaching(&self, i: usize, reach_r: f64, out: &mut Vec<WakeCrossing>) {
+        out.clear();
+        let t = &self.turbines[i];
+        for j in 0..self.turbines.len() {
+            if j == i {
+                continue;
+            }
+            if let Some(c) = self.wake_crossing(j, t.x_m) {
+                if self.reaches(&c, t.y_m, HUB_HEIGHT_M, reach_r) {
+                    out.push(c);
+                }
+            }
+        }
+    }
+
+    /// A crossing's deficit at (y, z) in its plane: (deficit m/s, deficit fraction,
+    /// radial derivative per R, emitting wind speed).
+    #[inline]
+    fn deficit_in(&self, c: &WakeCrossing, y: f64, z: f64) -> (f64, f64, f64, f64) {
+        let radius = 0.5 * ROTOR_DIAMETER_M;
+        let r_r = ((y - c.yc).powi(2) + (z - c.zc).powi(2)).sqrt() / radius;
+        let eval = |(ct, cos_yaw, u_emit): (f64, f64, f64)| {
+            let (d, dd) = self.models.deficit.deficit(c.x_r, ct, r_r);
+            (d * cos_yaw, dd * cos_yaw, u_emit)
         };
-        let (da, dda, ua) = eval(&a);
-        let (db, ddb, ub) = eval(&b);
+        let (da, dda, ua) = eval(c.a);
+        let (db, ddb, ub) = eval(c.b);
+        let s = c.s;
         let frac = db + s * (da - db);
         let dfrac = ddb + s * (dda - ddb);
         let u_emit = ub + s * (ua - ub);
-        Some((frac * u_emit, frac, dfrac, u_emit))
+        (frac * u_emit, frac, dfrac, u_emit)
     }
 
-    /// Streamwise wind at a point including all wakes except `own` (and added turbulence), m/s.
-    pub(crate) fn waked_u(&self, own: usize, x: f64, y: f64, z: f64) -> (f64, f64) {
-        self.waked_u_at(own, x, y, z, 0.0)
-    }
-
-    /// As `waked_u`, with the frozen turbulence advanced by `tau_s` (wakes as they are now):
-    /// sub-step sampling for the rotating-blade load model.
-    pub(crate) fn waked_u_at(&self, own: usize, x: f64, y: f64, z: f64, tau_s: f64) -> (f64, f64) {
-        let (bx, by, bz) = self.box_coords_at(x, y, z, tau_s);
+    /// Streamwise wind at a point of a rotor plane under the wakes `wakes` (from
+    /// [`Farm::wakes_reaching`]) with wake-added turbulence, and the ambient wind, m/s; the
+    /// frozen turbulence advanced by `tau_s` (sub-step sampling for the blade load model).
+    pub(crate) fn waked_u_with(
+        &self,
+        wakes: &[WakeCrossing],
+        y: f64,
+        z: f64,
+        bx: f64,
+        by: f64,
+        bz: f64,
+    ) -> (f64, f64) {
         let u_amb = self.cfg.ws_ms + self.turb.sample(0, bx, by, bz);
         let mut acc = 0.0;
         let mut added = 0.0;
-        for j in 0..self.turbines.len() {
-            if j == own {
-                continue;
-            }
-            if let Some((d_ms, frac, dfrac, _u_emit)) = self.wake_at(j, x, y, z) {
-                acc = self.models.superposition.add(acc, d_ms);
-                if let Some(model) = self.models.added.as_ref() {
-                    let sigma = model.sigma_ms(frac, dfrac);
-                    let off = 37.0 * j as f64;
-                    let xi =
-                        self.models.small_scale.sample(0, bx + off, by + off, bz) / self.small_std;
-                    added += sigma * xi;
-                }
+        for c in wakes {
+            let (d_ms, frac, dfrac, _u_emit) = self.deficit_in(c, y, z);
+            acc = self.models.superposition.add(acc, d_ms);
+            if let Some(model) = self.models.added.as_ref() {
+                let sigma = model.sigma_ms(frac, dfrac);
+                let off = 37.0 * c.source as f64;
+                let xi = self.models.small_scale.sample(0, bx + off, by + off, bz) / self.small_std;
+                added += sigma * xi;
             }
         }
         (u_amb - self.models.superposition.finish(acc) + added, u_amb)
@@ -129,12 +188,35 @@ impl Farm {
     /// [`Farm::inflow_at`] `tau_s` seconds after the current time (turbulence advected,
     /// wakes frozen; `0 <= tau_s < dt_s` for sub-step sampling).
     pub fn inflow_at_time(&self, i: usize, dy_m: f64, dz_m: f64, tau_s: f64) -> [f64; 3] {
+        let mut wakes = Vec::new();
+        let reach_r = (dy_m.hypot(dz_m) / (0.5 * ROTOR_DIAMETER_M)).max(1.0);
+        self.wakes_reaching(i, reach_r, &mut wakes);
+        self.inflow_with(&wakes, i, dy_m, dz_m, tau_s)
+    }
+
+    /// [`Farm::inflow_at_time`] with the wakes reaching the rotor found once
+    /// ([`Farm::rotor_wakes`]) and shared by many points: the blade load model's path.
+    pub fn inflow_with(
+        &self,
+        wakes: &RotorWakes,
+        i: usize,
+        dy_m: f64,
+        dz_m: f64,
+        tau_s: f64,
+    ) -> [f64; 3] {
         let t = &self.turbines[i];
         let (x, y, z) = (t.x_m, t.y_m + dy_m, HUB_HEIGHT_M + dz_m);
-        let (u, _) = self.waked_u_at(i, x, y, z, tau_s);
         let (bx, by, bz) = self.box_coords_at(x, y, z, tau_s);
+        let (u, _) = self.waked_u_with(wakes, y, z, bx, by, bz);
         let [_, v, w] = self.turb.sample_uvw(bx, by, bz);
         [u, v, w]
+    }
+
+    /// The wakes that reach turbine `i`'s rotor disk (points within one radius of the hub)
+    /// now, into `out`; pass it to [`Farm::inflow_with`] for every point of that rotor in
+    /// this flow step.
+    pub fn rotor_wakes(&self, i: usize, out: &mut RotorWakes) {
+        self.wakes_reaching(i, 1.0, out);
     }
 
     pub(crate) fn filter_alpha(&self) -> f64 {

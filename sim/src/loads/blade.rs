@@ -129,6 +129,8 @@ pub struct FlapLoads {
     azimuth: f64,
     /// Blade 0's root flapwise moment, kNm, one value per sub-step.
     pub series_knm: Vec<f64>,
+    /// The wakes reaching this rotor in the step being sampled (reused).
+    wakes: crate::farm::RotorWakes,
 }
 
 impl FlapLoads {
@@ -140,6 +142,7 @@ impl FlapLoads {
             sub_steps: sub_steps.max(1),
             azimuth: 0.0,
             series_knm: Vec::new(),
+            wakes: Vec::new(),
         }
     }
 
@@ -165,13 +168,16 @@ impl FlapLoads {
         let pitch = pitch_rad(t.rotor_ws_ms);
         let yaw = t.actuator.yaw_deg.to_radians();
         let mut inflow = [[0.0; 3]; ELEMENTS];
+        // The wakes are frozen within the flow step: find the ones reaching this rotor once.
+        let mut wakes = std::mem::take(&mut self.wakes);
+        farm.rotor_wakes(self.turbine, &mut wakes);
         for s in 0..self.sub_steps {
             let tau = s as f64 * dt / self.sub_steps as f64;
             let psi = self.azimuth;
             let (sp, cp) = psi.sin_cos();
             for (k, &r) in self.model.radii().iter().enumerate() {
                 // Position on the (unrotated) rotor plane: y = -r sin psi (clockwise from upwind).
-                inflow[k] = farm.inflow_at_time(self.turbine, -r * sp, r * cp, tau);
+                inflow[k] = farm.inflow_with(&wakes, self.turbine, -r * sp, r * cp, tau);
             }
             sink(
                 self.model
@@ -180,5 +186,6 @@ impl FlapLoads {
             self.azimuth =
                 (self.azimuth + omega * dt / self.sub_steps as f64) % std::f64::consts::TAU;
         }
+        self.wakes = wakes;
     }
 }

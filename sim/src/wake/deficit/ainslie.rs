@@ -241,6 +241,10 @@ impl DeficitModel for AinslieDeficit {
         lo * (1.0 - tc) + hi * tc
     }
 
+    fn radial_extent_r(&self) -> f64 {
+        R_MAX
+    }
+
     fn deficit(&self, x_r: f64, ct: f64, r_r: f64) -> (f64, f64) {
         if !(x_r >= 0.0) || r_r >= R_MAX {
             return (0.0, 0.0);

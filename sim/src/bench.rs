@@ -137,6 +137,7 @@ pub fn scaling(
     wd_deg: f64,
     spin_up_s: f64,
     duration_s: f64,
+    sector_sensors: bool,
     turb: std::sync::Arc<crate::TurbulenceBox>,
 ) -> Result<Vec<ScalingRow>, crate::validate::InvalidInput> {
     let mut rows = Vec::new();
@@ -145,6 +146,7 @@ pub fn scaling(
         let mut cfg = FarmConfig::paper(6.0);
         cfg.turbines_xy_m = crate::layout::to_wind_frame(&fixed, wd_deg);
         cfg.wd_deg = wd_deg;
+        cfg.sector_sensors = sector_sensors;
         let n = cfg.turbines_xy_m.len();
         let models = Arc::new(FarmModels::new(&cfg, 1));
         let mut farm = Farm::new(cfg.clone(), turb.clone(), models);
@@ -174,22 +176,28 @@ pub fn scaling(
     Ok(rows)
 }
 
-/// The scaling table as Markdown, per-turbine cost relative to the first row.
-pub fn scaling_markdown(rows: &[ScalingRow]) -> String {
-    let base = rows.first().map_or(1.0, ScalingRow::per_turbine);
+/// The scaling table as Markdown: each layout with the sector sensors (the trainer's farms)
+/// and without (`sim run` without a surrogate), per-turbine cost relative to the first row.
+pub fn scaling_markdown(with_sensors: &[ScalingRow], without: &[ScalingRow]) -> String {
+    let base = |rows: &[ScalingRow]| rows.first().map_or(1.0, ScalingRow::per_turbine);
+    let (b1, b0) = (base(with_sensors), base(without));
     let mut s = String::from(
-        "| layout | turbines | wakes reaching a rotor (last step) | us CPU per simulated s | per turbine | per turbine vs first | faster than real time |\n|---|---|---|---|---|---|---|\n",
+        "| layout | turbines | wakes reaching a rotor | with sensors: us CPU per simulated s | per turbine (vs first) | x real time | without sensors: us CPU per simulated s | per turbine (vs first) | x real time |\n|---|---|---|---|---|---|---|---|---|\n",
     );
-    for r in rows {
+    for (r, q) in with_sensors.iter().zip(without) {
         s.push_str(&format!(
-            "| {} | {} | {:.0} | {:.0} | {:.1} | {:.2}x | {:.0}x |\n",
+            "| {} | {} | {:.0} | {:.0} | {:.1} ({:.2}x) | {:.0}x | {:.0} | {:.1} ({:.2}x) | {:.0}x |\n",
             r.layout,
             r.n_turbines,
             r.wakes_per_step,
             r.cpu_s_per_sim_s * 1e6,
             r.per_turbine() * 1e6,
-            r.per_turbine() / base,
-            1.0 / r.cpu_s_per_sim_s
+            r.per_turbine() / b1,
+            1.0 / r.cpu_s_per_sim_s,
+            q.cpu_s_per_sim_s * 1e6,
+            q.per_turbine() * 1e6,
+            q.per_turbine() / b0,
+            1.0 / q.cpu_s_per_sim_s
         ));
     }
     s

@@ -261,3 +261,27 @@ fn spin_up_waits_for_the_wakes_at_the_last_rotor_and_one_window_more() {
         copy.farm_power_kw().to_bits()
     );
 }
+
+#[test]
+fn sector_sensors_off_changes_no_power_and_reports_nan_inputs() {
+    let turb = test_box();
+    let on_cfg = FarmConfig::paper(6.0);
+    let mut off_cfg = on_cfg.clone();
+    off_cfg.sector_sensors = false;
+    let models = Arc::new(FarmModels::new(&on_cfg, 1));
+    let mut on = Farm::new(on_cfg, turb.clone(), models.clone());
+    let mut off = Farm::new(off_cfg, turb, models);
+    for f in [&mut on, &mut off] {
+        f.set_yaw_setpoints(&[20.0, -10.0, 0.0]);
+    }
+    for _ in 0..200 {
+        on.step();
+        off.step();
+    }
+    for (a, b) in on.turbines().iter().zip(off.turbines()) {
+        assert_eq!(a.power_kw.to_bits(), b.power_kw.to_bits());
+        assert_eq!(a.nacelle_wd_deg.to_bits(), b.nacelle_wd_deg.to_bits());
+    }
+    assert!(on.sector_inputs(1).ws_ms.iter().all(|v| v.is_finite()));
+    assert!(off.sector_inputs(1).ws_ms.iter().all(|v| v.is_nan()));
+}

@@ -406,6 +406,8 @@ impl RunArgs {
         cfg.ti = inflow.ti;
         cfg.dt_s = dt;
         cfg.wake = wake;
+        // The sector sensors feed only the surrogate's estimate.
+        cfg.sector_sensors = surrogate.is_some();
         let check = || -> Result<(), validate::InvalidInput> {
             validate::positive_time("--dt", dt)?;
             validate::positive_time("--duration", duration)?;
@@ -775,12 +777,18 @@ impl BenchArgs {
             let dir = cache.unwrap_or_else(pool::default_cache_dir);
             let (b, _) = pool::get_or_generate(&dir, &BoxSpec::paper(10.0, 0.05), 1)?;
             let spin_up = 900.0;
-            let rows = wakesteer_sim::bench::scaling(&layout, wd, spin_up, duration, b.shared())?;
+            let b = b.shared();
+            let with =
+                wakesteer_sim::bench::scaling(&layout, wd, spin_up, duration, true, b.clone())?;
+            let without = wakesteer_sim::bench::scaling(&layout, wd, spin_up, duration, false, b)?;
             println!(
                 "sim bench --layout (one farm, 10 m/s, TI 5 %, yaw 10 deg everywhere, wd {wd} deg, \
                  {duration} s simulated after {spin_up} s spin-up, one thread)"
             );
-            print!("{}", wakesteer_sim::bench::scaling_markdown(&rows));
+            print!(
+                "{}",
+                wakesteer_sim::bench::scaling_markdown(&with, &without)
+            );
             return Ok(());
         }
         let s = surrogate

@@ -36,6 +36,11 @@ pub struct FarmConfig {
     pub yaw_limit_deg: f64,
     /// Sector-sensor window, s (10 minutes).
     pub sensor_window_s: f64,
+    /// Sample the 60 rotor-sector sensors every step (the DEL surrogate's inputs: nine in ten
+    /// of a step's point evaluations). Off, for runs that never read them, the sector inputs
+    /// and surrogate estimates are NaN, so a consumer that forgot to turn them on fails loudly
+    /// (the trainer refuses non-finite DEL estimates) instead of reading zeros.
+    pub sector_sensors: bool,
 }
 
 impl FarmConfig {
@@ -53,6 +58,7 @@ impl FarmConfig {
             yaw_rate_deg_s: 0.25,
             yaw_limit_deg: 30.0,
             sensor_window_s: 600.0,
+            sector_sensors: true,
         }
     }
 

@@ -91,8 +91,16 @@ impl Farm {
         }
     }
 
-    /// Sector-sensor averages of turbine `i` over the sensor window.
+    /// Sector-sensor averages of turbine `i` over the sensor window (NaN when the farm's
+    /// config has `sector_sensors` off).
     pub fn sector_inputs(&self, i: usize) -> SectorInputs {
+        if !self.cfg.sector_sensors {
+            return SectorInputs {
+                ws_ms: [f64::NAN; 4],
+                ti: [f64::NAN; 4],
+                asym_std_ms: [f64::NAN; 2],
+            };
+        }
         self.sensors[i].inputs()
     }
 
@@ -128,11 +136,13 @@ impl Farm {
                     centre = u;
                 }
             }
-            let mut sensor_u = [0.0f32; 60];
-            for (k, &(py, pz)) in self.sensor_pts.iter().enumerate() {
-                sensor_u[k] = waked_u(py, pz) as f32;
+            if self.cfg.sector_sensors {
+                let mut sensor_u = [0.0f32; 60];
+                for (k, &(py, pz)) in self.sensor_pts.iter().enumerate() {
+                    sensor_u[k] = waked_u(py, pz) as f32;
+                }
+                self.sensors[i].push(&sensor_u);
             }
-            self.sensors[i].push(&sensor_u);
             let yaw_now = self.turbines[i].actuator.yaw_deg;
             self.yaw_windows[i].push(yaw_now);
             let [_, v, w] = self.ambient(x, y, HUB_HEIGHT_M);

@@ -281,6 +281,25 @@ impl Config {
         Ok((c, text))
     }
 
+    /// Settings that run but that a user should know about: today, a farm wider than the
+    /// periodic box, whose outer turbines then see copies of the same turbulence.
+    pub fn warnings(&self) -> Vec<String> {
+        let mut w = Vec::new();
+        let fc = crate::env::farm_config(&self.env);
+        let span = wakesteer_sim::layout::lateral_span_m(&fc.turbines_xy_m);
+        let width = self.env.box_grid[1] as f64 * self.env.box_spacing_m[1];
+        let d = wakesteer_sim::turbine::ROTOR_DIAMETER_M;
+        if span + 2.0 * d > width {
+            w.push(format!(
+                "the farm spans {span:.0} m across the wind but env.box_grid/env.box_spacing_m make \
+                 the periodic box {width:.0} m wide: turbines farther apart than half the box see \
+                 copies of the same turbulence (give the box at least {:.0} m)",
+                span + 2.0 * d
+            ));
+        }
+        w
+    }
+
     /// Ranges a run cannot work with.
     pub fn validate(&self) -> Result<()> {
         let e = &self.env;
@@ -371,6 +390,21 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("hawc2") || e.contains("del_estimator"), "{e}");
+    }
+
+    #[test]
+    fn a_farm_wider_than_the_box_is_warned_about_and_grid9_is_not() {
+        assert!(Config::from_toml("").unwrap().warnings().is_empty());
+        let wide = Config::from_toml("[env]\nn_turbines = 9\nlayout = \"grid3x3\"").unwrap();
+        assert!(
+            wide.warnings()[0].contains("env.box_grid"),
+            "{:?}",
+            wide.warnings()
+        );
+        let grid9 = concat!(env!("CARGO_MANIFEST_DIR"), "/../configs/grid9.toml");
+        let (g, _) = Config::load(std::path::Path::new(grid9)).unwrap();
+        assert_eq!(g.env.n_turbines, 9);
+        assert!(g.warnings().is_empty(), "{:?}", g.warnings());
     }
 
     #[test]

@@ -283,6 +283,9 @@ impl TrainArgs {
         if let Some(s) = seed {
             cfg.train.seed = s;
         }
+        for w in cfg.warnings() {
+            eprintln!("warning: {w}");
+        }
         let name = config.file_stem().and_then(|s| s.to_str()).unwrap_or("run");
         let out = out.unwrap_or_else(|| PathBuf::from(format!("runs/{name}-s{}", cfg.train.seed)));
         let text = toml::to_string(&cfg)?;

@@ -17,3 +17,4 @@ echo "$again"
 grep -q "0 run(s) trained and evaluated, 4 already finished" <<<"$again"
 test -s "$study/report.md" && test -s "$study/figures/training.png"
 rm -rf "$study"
+bash scripts/test-python.sh

@@ -304,7 +304,7 @@ impl Config {
     pub fn validate(&self) -> Result<()> {
         let e = &self.env;
         // The physical inputs: the simulator's own checks, named by their config keys.
-        let grid = crate::train::box_spec(self).grid;
+        let grid = crate::episodes::box_spec(self).grid;
         let physical = || -> Result<(), wakesteer_sim::validate::InvalidInput> {
             use wakesteer_sim::validate as v;
             v::wind_speed("env.ws_ms", e.ws_ms)?;

@@ -54,6 +54,7 @@ pub enum Error {
     #[error("checkpoint lacks {0}")]
     MissingTensor(String),
     /// libtorch failed.
+    #[cfg(feature = "torch")]
     #[error("libtorch: {0}")]
     Torch(#[from] tch::TchError),
     /// The environment refused a step (a non-finite DEL, a controller fault).
@@ -120,6 +121,7 @@ impl<T> IoAt<T> for std::io::Result<T> {
 }
 
 /// Attach the path to a TOML parse error.
+#[cfg_attr(not(feature = "torch"), allow(dead_code))]
 pub(crate) fn toml_at(path: &Path) -> impl FnOnce(toml::de::Error) -> Error + '_ {
     move |source| Error::Toml {
         path: Some(path.to_path_buf()),
@@ -128,6 +130,7 @@ pub(crate) fn toml_at(path: &Path) -> impl FnOnce(toml::de::Error) -> Error + '_
 }
 
 /// A malformed file.
+#[cfg_attr(not(feature = "torch"), allow(dead_code))]
 pub(crate) fn malformed(path: &Path, reason: impl Into<String>) -> Error {
     Error::Malformed {
         path: path.to_path_buf(),

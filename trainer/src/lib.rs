@@ -2,20 +2,34 @@
 //! training and evaluation, and the paper's study (`reproduce`, with the static-yaw
 //! reference). The `trainer` binary is the CLI.
 
-pub mod adam;
-pub mod bench;
-pub mod checkpoint;
+// Without libtorch (`default-features = false`): the environment, its config, reward and
+// episodes, evaluation through the runtime, and the static-yaw search; the Python package
+// builds on these.
 pub mod config;
 pub mod env;
+pub mod episodes;
 pub mod error;
 pub mod eval;
 pub mod metrics;
-pub mod replay;
-pub mod reproduce;
 pub mod reward;
-pub mod sac;
 pub mod static_yaw;
+
+// Learning, with libtorch (feature `torch`, on by default).
+#[cfg(feature = "torch")]
+pub mod adam;
+#[cfg(feature = "torch")]
+pub mod bench;
+#[cfg(feature = "torch")]
+pub mod checkpoint;
+#[cfg(feature = "torch")]
+pub mod replay;
+#[cfg(feature = "torch")]
+pub mod reproduce;
+#[cfg(feature = "torch")]
+pub mod sac;
+#[cfg(feature = "torch")]
 pub mod surrogate;
+#[cfg(feature = "torch")]
 pub mod train;
 
 pub use error::{Error, Result};

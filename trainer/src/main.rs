@@ -52,6 +52,48 @@ enum Command {
     },
     /// Write a synthetic SCADA trace (with NaN, spikes and 359->1 deg wraps).
     ScadaTrace(ScadaTraceArgs),
+    /// Step one episode with given actions and write the observations and rewards as bits
+    /// (the reference the Python package is checked against).
+    Rollout(RolloutArgs),
+}
+
+/// Step one episode with given actions and write observations and rewards as bits.
+#[derive(clap::Args)]
+struct RolloutArgs {
+    /// TOML config.
+    #[arg(long)]
+    config: PathBuf,
+    /// Reset seed (chooses the pool box as the Python environment's `reset(seed=...)`).
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// CSV of actions: one row per control interval, one column per agent, no header.
+    #[arg(long)]
+    actions: PathBuf,
+    /// Output CSV.
+    #[arg(long)]
+    out: PathBuf,
+}
+
+impl RolloutArgs {
+    fn run(self) -> anyhow::Result<()> {
+        let (cfg, _) = Config::load(&self.config)?;
+        let text = std::fs::read_to_string(&self.actions)
+            .with_context(|| self.actions.display().to_string())?;
+        let actions: Vec<Vec<f32>> = text
+            .lines()
+            .filter(|l| !l.trim().is_empty())
+            .enumerate()
+            .map(|(k, l)| {
+                l.split(',')
+                    .map(|v| v.trim().parse::<f32>())
+                    .collect::<Result<Vec<_>, _>>()
+                    .with_context(|| format!("{} line {}", self.actions.display(), k + 1))
+            })
+            .collect::<anyhow::Result<_>>()?;
+        let csv = wakesteer_trainer::episodes::rollout_csv(&cfg, self.seed, &actions)?;
+        std::fs::write(&self.out, csv).with_context(|| self.out.display().to_string())?;
+        Ok(())
+    }
 }
 
 /// Train I-SAC agents (one per turbine) in the simulated farm.
@@ -690,6 +732,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             command: SurrogateCommand::Fit(a),
         } => a.run(),
         Command::ScadaTrace(a) => a.run(),
+        Command::Rollout(a) => a.run(),
     }
 }
 

@@ -7,52 +7,22 @@
 //! `updates_per_step` SAC updates.
 
 use crate::checkpoint;
-use crate::config::{Config, DelEstimator};
-use crate::env::{farm_config, header_for, FarmEnv};
+use crate::config::Config;
+use crate::env::{header_for, FarmEnv};
 use crate::error::{Error, IoAt, Result};
 use crate::sac::{Batch, Losses, ReplayBuffer, Sac, UpdateNoise};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use std::collections::HashMap;
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
 use tch::Tensor;
 use wakesteer_export::runtime::OBS_DIM;
 use wakesteer_export::{build_blob, ActorSpec, PolicySpec, Provenance};
-use wakesteer_sim::loads::surrogate::DelSurrogate;
-use wakesteer_sim::mann::MannParams;
-use wakesteer_sim::pool::{self, BoxSpec};
 use wakesteer_sim::progress::bar;
-use wakesteer_sim::{BoxGrid, FarmModels, TurbulenceBox};
 
 pub use crate::metrics::plot_metrics;
 
-/// The box spec of a config.
-pub fn box_spec(cfg: &Config) -> BoxSpec {
-    let e = &cfg.env;
-    let [nx, ny, nz] = e.box_grid;
-    let [dx, dy, dz] = e.box_spacing_m;
-    BoxSpec {
-        grid: BoxGrid {
-            nx,
-            ny,
-            nz,
-            dx,
-            dy,
-            dz,
-        },
-        mann: MannParams::default(),
-        ti: e.ti,
-        ws_ms: e.ws_ms,
-    }
-}
-
-/// Open (or generate and cache) box `seed` of the config's pool.
-pub fn pool_box(cfg: &Config, seed: u64) -> Result<Arc<TurbulenceBox>> {
-    let (b, _) = pool::get_or_generate(Path::new(&cfg.env.box_cache), &box_spec(cfg), seed)?;
-    Ok(b.shared())
-}
+pub use crate::episodes::{box_spec, pool_box, Episodes};
 
 /// The blob's provenance hash of a config: FNV-1a of its TOML with the worker-thread count
 /// left out (a speed setting that does not change the result), so a run's blob does not
@@ -173,44 +143,18 @@ pub fn train_steps(
     let e = &cfg.env;
     let n_agents = e.n_turbines;
 
-    // Box pool (generated once, cached on disk) and one environment per slot.
+    // Box pool (generated once, cached on disk) and one environment per slot. Every episode
+    // starts from the developed flow of a box drawn from the pool (`Episodes`), so the state
+    // at an episode boundary is the learners, the buffers and the RNG: that is a checkpoint.
     let pb = bar(e.box_pool as u64, "box pool");
-    let mut pool_boxes = Vec::new();
-    for k in 0..e.box_pool as u64 {
-        pool_boxes.push(pool_box(cfg, e.box_seed + k)?);
-        pb.inc(1);
-    }
+    let mut episodes = Episodes::new(cfg, || pb.inc(1))?;
     pb.finish_and_clear();
-    let surrogate = Arc::new(DelSurrogate::open(Path::new(&e.surrogate))?);
-    let models = Arc::new(FarmModels::new(&farm_config(e), cfg.train.seed));
-    // Every episode starts from the developed flow of a box drawn from the pool (spun up once
-    // per box and cached: a clone costs nothing, and the same box always gives the same
-    // state), so the state at an episode boundary is the learners, the buffers and the RNG:
-    // that is a checkpoint.
-    let mut developed: HashMap<usize, FarmEnv> = HashMap::new();
-    let use_loads = e.del_estimator == DelEstimator::Rainflow;
-    let mut rebuild = |rng: &mut ChaCha8Rng| -> (Vec<FarmEnv>, Vec<Vec<[f32; OBS_DIM]>>) {
+    let mut rebuild = |rng: &mut ChaCha8Rng| -> Result<(Vec<FarmEnv>, Vec<Vec<[f32; OBS_DIM]>>)> {
         let mut envs: Vec<FarmEnv> = (0..e.n_env)
-            .map(|_| {
-                let k = rng.gen_range(0..pool_boxes.len());
-                developed
-                    .entry(k)
-                    .or_insert_with(|| {
-                        let mut env = FarmEnv::developed(
-                            e,
-                            pool_boxes[k].clone(),
-                            models.clone(),
-                            surrogate.clone(),
-                            use_loads,
-                        );
-                        env.reset();
-                        env
-                    })
-                    .clone()
-            })
-            .collect();
+            .map(|_| episodes.draw(rng))
+            .collect::<Result<_>>()?;
         let obs = envs.iter_mut().map(|v| v.observation()).collect();
-        (envs, obs)
+        Ok((envs, obs))
     };
 
     let mut learners: Vec<Sac> = (0..n_agents)
@@ -261,7 +205,7 @@ pub fn train_steps(
             .open(&metrics_path)
             .at(&metrics_path)?,
     );
-    let (mut envs, mut obs) = rebuild(&mut rng);
+    let (mut envs, mut obs) = rebuild(&mut rng)?;
 
     let vector_steps = total_steps.div_ceil(e.n_env);
     let mut learning_clock: Option<(std::time::Instant, usize)> = None;
@@ -393,7 +337,7 @@ pub fn train_steps(
                 metrics.flush().at(&metrics_path)?;
                 checkpoint::save(&ckpt, &learners, &buffers, &rng, global_step, vector_step)?;
             }
-            (envs, obs) = rebuild(&mut rng);
+            (envs, obs) = rebuild(&mut rng)?;
         }
     }
     pb.finish_and_clear();

@@ -179,3 +179,50 @@ mod tests {
         assert!(s.mean_del_estimate_knm.is_none());
     }
 }
+
+/// The farm's hub-height streamwise wind now, on a grid of `cell_m` cells covering the
+/// rotors with two diameters of margin upstream and to the sides and four downstream, as a
+/// PNG heat map with the rotors marked (wind frame: the wind blows toward +x).
+pub fn flow_png(
+    farm: &Farm,
+    cell_m: f64,
+    title: &str,
+    path: &std::path::Path,
+) -> Result<(), crate::plot::PlotError> {
+    let d = crate::turbine::ROTOR_DIAMETER_M;
+    let pts: Vec<(f64, f64)> = farm.turbines().iter().map(|t| (t.x_m, t.y_m)).collect();
+    let fold = |f: fn(f64, f64) -> f64, init: f64, g: fn(&(f64, f64)) -> f64| {
+        pts.iter().map(g).fold(init, f)
+    };
+    let (xmin, xmax) = (
+        fold(f64::min, f64::INFINITY, |p| p.0) - 2.0 * d,
+        fold(f64::max, f64::NEG_INFINITY, |p| p.0) + 4.0 * d,
+    );
+    let (ymin, ymax) = (
+        fold(f64::min, f64::INFINITY, |p| p.1) - 2.0 * d,
+        fold(f64::max, f64::NEG_INFINITY, |p| p.1) + 2.0 * d,
+    );
+    let cell = cell_m.max(1.0);
+    let axis = |lo: f64, hi: f64| -> Vec<f64> {
+        let n = (((hi - lo) / cell).ceil() as usize).max(2);
+        (0..n).map(|k| lo + (k as f64 + 0.5) * cell).collect()
+    };
+    let (xs, ys) = (axis(xmin, xmax), axis(ymin, ymax));
+    let values: Vec<f64> = ys
+        .iter()
+        .flat_map(|&y| xs.iter().map(move |&x| farm.hub_height_u(x, y)))
+        .collect();
+    let ws = farm.config().ws_ms;
+    crate::plot::field_png(
+        path,
+        &crate::plot::FieldPanel {
+            title,
+            xs: &xs,
+            ys: &ys,
+            values: &values,
+            range: (0.4 * ws, 1.15 * ws),
+            markers: &pts,
+            unit: "hub-height wind speed [m/s]",
+        },
+    )
+}

@@ -285,3 +285,30 @@ fn sector_sensors_off_changes_no_power_and_reports_nan_inputs() {
     assert!(on.sector_inputs(1).ws_ms.iter().all(|v| v.is_finite()));
     assert!(off.sector_inputs(1).ws_ms.iter().all(|v| v.is_nan()));
 }
+
+#[test]
+fn hub_height_field_shows_the_wake_and_the_flow_figure_is_written() {
+    let cfg = FarmConfig::paper(6.0);
+    let models = Arc::new(FarmModels::new(&cfg, 1));
+    let grid = BoxGrid {
+        nx: 512,
+        ny: 32,
+        nz: 32,
+        dx: 8.0,
+        dy: 8.0,
+        dz: 8.0,
+    };
+    let mut farm = Farm::new(cfg, TurbulenceBox::laminar(grid).shared(), models);
+    for _ in 0..200 {
+        farm.step();
+    }
+    // Laminar inflow: 10 m/s upstream, a deficit 3 D behind the front rotor, none beside it.
+    let d = 93.0;
+    assert_eq!(farm.hub_height_u(-d, 0.0), 10.0);
+    assert!(farm.hub_height_u(3.0 * d, 0.0) < 8.0);
+    assert_eq!(farm.hub_height_u(3.0 * d, 4.0 * d), 10.0);
+    let png = std::env::temp_dir().join(format!("wakesteer-flow-{}.png", std::process::id()));
+    wakesteer_sim::run::flow_png(&farm, 20.0, "paper case", &png).unwrap();
+    assert!(std::fs::metadata(&png).unwrap().len() > 1000);
+    let _ = std::fs::remove_file(&png);
+}

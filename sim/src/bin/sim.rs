@@ -143,6 +143,10 @@ struct RunArgs {
     /// Optional PNG plot of power and yaw.
     #[arg(long)]
     plot: Option<PathBuf>,
+    /// Optional PNG of the hub-height wind over the farm at the end of the run (wakes at
+    /// one instant).
+    #[arg(long)]
+    flow: Option<PathBuf>,
 }
 
 /// Generate (or reuse) a pool of Mann boxes.
@@ -379,6 +383,7 @@ impl RunArgs {
             inflow,
             out,
             plot,
+            flow,
         } = self;
         let surrogate = surrogate
             .map(|p| wakesteer_sim::loads::surrogate::DelSurrogate::open(&p))
@@ -470,6 +475,16 @@ impl RunArgs {
         let series = summary.series;
         if let Some(p) = plot {
             wakesteer_sim::plot::power_yaw_png(&p, &series).context("plot")?;
+            println!("wrote {}", p.display());
+        }
+        if let Some(p) = flow {
+            let title = format!(
+                "{} turbines, wind from {wd} deg, {} m/s, t = {:.0} s",
+                farm.turbines().len(),
+                farm.config().ws_ms,
+                farm.time_s()
+            );
+            wakesteer_sim::run::flow_png(&farm, 10.0, &title, &p).context("flow figure")?;
             println!("wrote {}", p.display());
         }
         Ok(())

@@ -179,6 +179,25 @@ impl Farm {
         (u_amb - self.models.superposition.finish(acc) + added, u_amb)
     }
 
+    /// Streamwise wind at hub height at a point of the wind frame (m): ambient turbulence
+    /// minus the superposed deficits of every wake there (no added turbulence): the field a
+    /// flow figure shows.
+    pub fn hub_height_u(&self, x: f64, y: f64) -> f64 {
+        let z = HUB_HEIGHT_M;
+        let (bx, by, bz) = self.box_coords(x, y, z);
+        let u_amb = self.cfg.ws_ms + self.turb.sample(0, bx, by, bz);
+        let mut acc = 0.0;
+        for j in 0..self.turbines.len() {
+            if let Some(c) = self.wake_crossing(j, x) {
+                acc = self
+                    .models
+                    .superposition
+                    .add(acc, self.deficit_in(&c, y, z).0);
+            }
+        }
+        u_amb - self.models.superposition.finish(acc)
+    }
+
     /// Inflow (u, v, w) at a point on turbine `i`'s rotor plane, offsets in m from the hub:
     /// ambient turbulence, wakes of the other turbines and wake-added turbulence.
     pub fn inflow_at(&self, i: usize, dy_m: f64, dz_m: f64) -> [f64; 3] {

@@ -102,9 +102,10 @@ enum Command {
 /// Run the farm and write one CSV row per step.
 #[derive(clap::Args)]
 struct RunArgs {
-    /// Yaw offsets per turbine, deg (also sets the number of turbines).
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, default_values_t = [0.0, 0.0, 0.0])]
-    yaw: Vec<f64>,
+    /// Yaw offsets per turbine, deg, or one for all (without --layout it also sets the number
+    /// of turbines of the row). Default: 0 for every turbine (three in a row without --layout).
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    yaw: Option<Vec<f64>>,
     /// Simulated time, s.
     #[arg(long, default_value_t = 900.0)]
     duration: f64,
@@ -370,7 +371,7 @@ use wakesteer_sim::progress::bar;
 impl RunArgs {
     fn run(self) -> anyhow::Result<()> {
         let RunArgs {
-            mut yaw,
+            yaw,
             duration,
             spacing_d,
             layout,
@@ -390,13 +391,14 @@ impl RunArgs {
             .transpose()?;
         let mut cfg = FarmConfig::paper(spacing_d);
         cfg.turbines_xy_m = match &layout {
-            None => FarmConfig::inline_row(yaw.len(), spacing_d),
+            None => FarmConfig::inline_row(yaw.as_ref().map_or(3, Vec::len), spacing_d),
             Some(l) => {
                 let fixed = wakesteer_sim::layout::load("--layout", l)?;
                 wakesteer_sim::layout::to_wind_frame(&fixed, wd)
             }
         };
         let n = cfg.turbines_xy_m.len();
+        let mut yaw = yaw.unwrap_or_else(|| vec![0.0; n]);
         if yaw.len() == 1 && n > 1 {
             yaw = vec![yaw[0]; n];
         } else if yaw.len() != n {

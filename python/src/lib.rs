@@ -229,6 +229,8 @@ struct VectorEnv {
     episodes: Episodes,
     envs: Vec<FarmEnv>,
     next_seed: u64,
+    /// Worker threads (asked once: `available_parallelism` reads cgroup files each call).
+    threads: usize,
 }
 
 #[pymethods]
@@ -251,6 +253,7 @@ impl VectorEnv {
             episodes,
             envs: Vec::with_capacity(n),
             next_seed: seed,
+            threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
         })
         .and_then(|mut v| {
             for _ in 0..n {
@@ -296,7 +299,7 @@ impl VectorEnv {
                 self.envs.len()
             )));
         }
-        let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+        let threads = self.threads;
         let envs = &mut self.envs;
         let results: Vec<Result<StepResult, String>> = py.allow_threads(|| {
             let chunk = envs.len().div_ceil(threads.max(1));

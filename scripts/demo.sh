@@ -21,13 +21,9 @@ else
   $trainer export --run runs/quick-demo --out "$out/policy.bin"
 fi
 $trainer scada-trace --seed 7 --samples 2400 --out "$out/trace.bin"
-(cd firmware-example && WAKESTEER_POLICY="$out/policy.bin" WAKESTEER_TRACE="$out/trace.bin" \
-  cargo build -q --release --bin firmware)
 echo "running firmware under qemu-system-arm (mps2-an386, Cortex-M4F)..."
 set +e
-timeout 300 qemu-system-arm -machine mps2-an386 -cpu cortex-m4 -nographic -monitor none -serial null \
-  -semihosting-config enable=on,target=native \
-  -kernel firmware-example/target/thumbv7em-none-eabihf/release/firmware > "$out/firmware-commands.txt"
+bash scripts/run-firmware.sh "$out/policy.bin" "$out/trace.bin" "$out/firmware-commands.txt"
 code=$?
 set -e
 echo "firmware exit code: $code (0 = ok); commands in $out/firmware-commands.txt"

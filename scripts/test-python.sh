@@ -30,12 +30,8 @@ wakesteer.export({t: actor() for t in range(3)}, sys.argv[2], path=sys.argv[1])
 PY
 "$WAKESTEER_TRAINER" inspect "$out/py.bin" >/dev/null
 "$WAKESTEER_TRAINER" scada-trace --seed 7 --samples 600 --out "$out/trace.bin"
-(cd firmware-example && WAKESTEER_POLICY="$out/py.bin" WAKESTEER_TRACE="$out/trace.bin" \
-  cargo build -q --release --bin firmware)
 set +e
-timeout 300 qemu-system-arm -machine mps2-an386 -cpu cortex-m4 -nographic -monitor none -serial null \
-  -semihosting-config enable=on,target=native \
-  -kernel firmware-example/target/thumbv7em-none-eabihf/release/firmware > "$out/commands.txt"
+bash scripts/run-firmware.sh "$out/py.bin" "$out/trace.bin" "$out/commands.txt"
 code=$?
 set -e
 grep -q "^C " "$out/commands.txt"

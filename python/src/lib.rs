@@ -248,22 +248,18 @@ impl VectorEnv {
         }
         let cfg = load_config(config, overrides)?;
         let episodes = Episodes::lazy(&cfg).map_err(value_err)?;
-        Ok(VectorEnv {
+        let mut v = VectorEnv {
             cfg,
             episodes,
             envs: Vec::with_capacity(n),
             next_seed: seed,
             threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
-        })
-        .and_then(|mut v| {
-            for _ in 0..n {
-                let k = v.episodes.box_for_seed(v.next_seed);
-                v.next_seed += 1;
-                let e = v.episodes.episode(k).map_err(runtime_err)?;
-                v.envs.push(e);
-            }
-            Ok(v)
-        })
+        };
+        for _ in 0..n {
+            let e = v.next_episode()?;
+            v.envs.push(e);
+        }
+        Ok(v)
     }
 
     /// Environments.
@@ -332,15 +328,22 @@ impl VectorEnv {
             rewards.push(r.reward.r_total);
             truncated.push(r.truncated);
             if r.truncated {
-                let k = self.episodes.box_for_seed(self.next_seed);
-                self.next_seed += 1;
-                self.envs[i] = self.episodes.episode(k).map_err(runtime_err)?;
+                self.envs[i] = self.next_episode()?;
                 obs.extend(self.envs[i].observation());
             } else {
                 obs.extend(r.obs);
             }
         }
         Ok((obs_bytes(py, &obs), rewards, truncated))
+    }
+}
+
+impl VectorEnv {
+    /// The episode of the next reset seed (seeds count up from the constructor's).
+    fn next_episode(&mut self) -> PyResult<FarmEnv> {
+        let k = self.episodes.box_for_seed(self.next_seed);
+        self.next_seed += 1;
+        self.episodes.episode(k).map_err(runtime_err)
     }
 }
 

@@ -270,14 +270,7 @@ impl Config {
     /// Read a TOML file.
     pub fn load(path: &Path) -> Result<(Self, String)> {
         let text = std::fs::read_to_string(path).at(path)?;
-        let c = Self::from_toml(&text).map_err(|e| match e {
-            Error::Toml { source, .. } => Error::Toml {
-                path: Some(path.into()),
-                source,
-            },
-            Error::Config(m) => Error::Config(format!("{}: {m}", path.display())),
-            other => other,
-        })?;
+        let c = Self::from_toml(&text).map_err(|e| e.in_config_source(path))?;
         Ok((c, text))
     }
 

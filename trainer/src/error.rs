@@ -102,6 +102,21 @@ pub enum Error {
     Fit(String),
 }
 
+impl Error {
+    /// A config error from text that came from `source` (a file, or a field of a study
+    /// plan): the TOML error names it as its path, a refused value gets it as a prefix.
+    pub(crate) fn in_config_source(self, source: &Path) -> Self {
+        match self {
+            Error::Toml { source: e, .. } => Error::Toml {
+                path: Some(source.to_path_buf()),
+                source: e,
+            },
+            Error::Config(m) => Error::Config(format!("{}: {m}", source.display())),
+            other => other,
+        }
+    }
+}
+
 /// The trainer's result type.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 

@@ -139,14 +139,8 @@ impl Study {
 
     /// The base config.
     pub fn base(&self) -> Result<Config> {
-        Config::from_toml(&self.base_config).map_err(|e| match e {
-            Error::Toml { source, .. } => Error::Toml {
-                path: Some("study.toml base_config".into()),
-                source,
-            },
-            Error::Config(m) => Error::Config(format!("study.toml base config: {m}")),
-            other => other,
-        })
+        Config::from_toml(&self.base_config)
+            .map_err(|e| e.in_config_source(Path::new("study.toml base_config")))
     }
 
     /// Every run, seed-major (a study stopped part-way has every Delta_max for its first

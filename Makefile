@@ -20,10 +20,10 @@ measure: setup
 
 bench: measure
 
-## Regenerate the DEL surrogate, its data and its check (about 25 minutes on 2 cores):
-## farm cases -> fit (held-out boxes) -> surrogate-check on held-out paper-case boxes.
-## The fit keeps MKL's native kernels, with which the shipped file was made (docs/loads.md).
+## Regenerate the DEL surrogate, its data and its check (about 45 minutes on 2 cores):
+## farm cases (1200 random + 3000 of the paper's case) -> fit (two networks, held-out
+## boxes) -> surrogate-check on held-out paper-case boxes (docs/loads.md).
 surrogate: setup
-	cargo run --release -p wakesteer-sim -- loads-dataset --cases 1200 --boxes 30 --seed 1 --out sim/data/del_loads.csv
-	bash -c 'source scripts/libtorch-env.sh && WAKESTEER_NATIVE_KERNELS=1 cargo run --release -p wakesteer-trainer -- surrogate fit --data sim/data/del_loads.csv --out sim/data/del_surrogate.bin --holdout-out sim/data/del_surrogate_holdout.csv'
+	cargo run --release -p wakesteer-sim -- loads-dataset --cases 1200 --paper-cases 3000 --boxes 30 --seed 1 --out sim/data/del_loads.csv
+	bash -c 'source scripts/libtorch-env.sh && cargo run --release -p wakesteer-trainer -- surrogate fit --data sim/data/del_loads.csv --paper-weight 1 --ensemble 2 --out sim/data/del_surrogate.bin --holdout-out sim/data/del_surrogate_holdout.csv'
 	cargo run --release -p wakesteer-sim -- surrogate-check --surrogate sim/data/del_surrogate.bin --boxes 12 --out docs/validation-data/surrogate_check.csv --md-out docs/validation-data/surrogate_check.md --plot docs/figures/loads_surrogate_check.png --rows-out sim/data/del_surrogate_check.csv --rows-boxes 3 --rows-every 20

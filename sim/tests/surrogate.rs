@@ -1,7 +1,7 @@
 //! The shipped DEL surrogate (`sim/data/del_surrogate.bin`, made by `make surrogate`) loads in
 //! pure Rust, reproduces the predictions recorded when it was fitted, and predicts the
 //! held-out rows (whole turbulence boxes never seen in the fit) within its stated error
-//! (held-out mean |error| 6.9 %, checked < 9 %), and tracks the rainflow Delta on the
+//! (held-out mean |error| 5.0 %, checked < 6.5 %), and tracks the rainflow Delta on the
 //! recorded rows of `sim surrogate-check`.
 
 use std::path::Path;
@@ -16,13 +16,15 @@ fn shipped_surrogate_predicts_held_out_cases_within_its_stated_error() {
     let cols: Vec<&str> = lines.next().unwrap().split(',').collect();
     let at = |n: &str| cols.iter().position(|c| *c == n).unwrap();
     let feats = wakesteer_sim::loads::surrogate::FEATURE_NAMES;
+    let at_feature =
+        |n: &str| wakesteer_sim::loads::surrogate::feature_column_index(&cols, n).unwrap();
     let (mut err_sum, mut n) = (0.0, 0);
     for line in lines {
         let v: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
         // The file reads the first input_dim() features; the rest stay 0.
         let x: [f32; SURROGATE_INPUTS] = std::array::from_fn(|k| {
             if k < s.input_dim() {
-                v[at(feats[k])] as f32
+                v[at_feature(feats[k])] as f32
             } else {
                 0.0
             }
@@ -38,7 +40,7 @@ fn shipped_surrogate_predicts_held_out_cases_within_its_stated_error() {
     }
     assert!(n >= 40);
     let mare = err_sum / n as f64;
-    assert!(mare < 0.09, "held-out mean |error| {mare}");
+    assert!(mare < 0.065, "held-out mean |error| {mare}");
 }
 
 #[test]
@@ -94,14 +96,16 @@ fn shipped_surrogate_tracks_the_rainflow_delta_on_recorded_check_rows() {
     }
 }
 
-// The recorded subset's own figures (`sim surrogate-check --from-rows
-// sim/data/del_surrogate_check.csv` with the shipped file) are 2.71 / 7.39 pp / 8.0 % at
-// 8 m/s and 3.85 / 12.26 pp / 17.0 % at 10 m/s; the bounds sit about 1 unit above the worse
-// of the two, so a refit that moves the surrogate away from the rainflow DEL fails here
-// (the previous, single-upstream-rotor surrogate scores 30-40 pp on the full table).
-const SUBSET_MEAN_PP: f64 = 5.0;
-const SUBSET_WORST_PP: f64 = 13.5;
-const SUBSET_DEL_PCT: f64 = 18.0;
+// The recorded subset's own figures (`sim surrogate-check --surrogate
+// sim/data/del_surrogate.bin --from-rows sim/data/del_surrogate_check.csv`) are
+// 3.66 / 8.20 pp / 7.4 % at 8 m/s and 2.31 / 6.64 pp / 6.5 % at 10 m/s (the full table:
+// 2.69 / 6.49 / 4.9 and 2.07 / 4.71 / 3.3); the bounds sit about 1 unit above the worse of
+// the two, so a refit that moves the surrogate away from the rainflow DEL fails here (the
+// paper-input surrogate shipped before scored 3.9 / 12.3 pp / 17.0 % on its subset at
+// 10 m/s, the single-upstream-rotor one 30-40 pp on the full table).
+const SUBSET_MEAN_PP: f64 = 4.7;
+const SUBSET_WORST_PP: f64 = 9.2;
+const SUBSET_DEL_PCT: f64 = 8.5;
 
 /// A surrogate file of `members` one-layer networks on `inputs` features, member m returning
 /// feature m (so the ensemble's estimate is the mean of the first `members` features).
@@ -145,12 +149,28 @@ fn ensembles_average_and_paper_input_files_read_the_first_nine_features() {
         (three.predict(&x) - 200.0).abs() < 1e-9,
         "mean of 100, 200, 300"
     );
-    // A 9-input file ignores the asymmetry features.
+    // A 9-input file ignores the ambient and asymmetry features, an 11-input one the
+    // asymmetry features.
     let nine = picker_surrogate(9, 1);
     assert_eq!(nine.input_dim(), 9);
+    let eleven = picker_surrogate(11, 1);
+    assert_eq!(eleven.input_dim(), 11);
     let mut y = x;
     y[9] = -5.0;
     y[10] = 7.0;
     assert_eq!(nine.predict(&x), nine.predict(&y));
     assert!((nine.predict(&x) - 100.0).abs() < 1e-9);
+    let mut z = x;
+    z[11] = -5.0;
+    z[12] = 7.0;
+    assert_eq!(eleven.predict(&x), eleven.predict(&z));
+    // Load-case files name the ambient features ws_ms and ti.
+    use wakesteer_sim::loads::surrogate::feature_column_index;
+    let header = ["case", "ws_ms", "ti", "yaw_deg"];
+    assert_eq!(feature_column_index(&header, "ambient_ws_ms"), Some(1));
+    assert_eq!(feature_column_index(&header, "ambient_ti"), Some(2));
+    assert_eq!(feature_column_index(&header, "yaw_deg"), Some(3));
+    assert_eq!(feature_column_index(&header, "ws_left"), None);
+    let rows_header = ["ws_ms", "ti", "ambient_ws_ms", "ambient_ti"];
+    assert_eq!(feature_column_index(&rows_header, "ambient_ti"), Some(3));
 }

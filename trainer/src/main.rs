@@ -262,6 +262,15 @@ enum SurrogateCommand {
     Fit(FitArgs),
 }
 
+/// Which inputs `trainer surrogate fit` feeds the network.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+enum SurrogateInputs {
+    /// The paper's nine: sector wind speeds and TIs, yaw offset.
+    Paper,
+    /// The paper's nine and the farm's ambient wind speed and TI.
+    Ambient,
+}
+
 /// `trainer surrogate fit`.
 #[derive(clap::Args)]
 struct FitArgs {
@@ -292,8 +301,12 @@ struct FitArgs {
     /// Loss weight of the paper-layout rows (1: like every other row).
     #[arg(long, default_value_t = 4.0)]
     paper_weight: f64,
-    /// Also feed the spreads of the left-right and top-bottom sector differences (11
-    /// inputs instead of the paper's 9; docs/loads.md compares both).
+    /// Inputs: `ambient` (the paper's 9 and the farm's ambient wind speed and TI, 11: the
+    /// shipped file) or `paper` (the paper's 9); docs/loads.md compares them.
+    #[arg(long, value_enum, default_value_t = SurrogateInputs::Ambient)]
+    inputs: SurrogateInputs,
+    /// Also feed the spreads of the left-right and top-bottom sector differences (13
+    /// inputs, after the ambient ones; docs/loads.md compares them).
     #[arg(long)]
     sector_asymmetry: bool,
     /// Networks in the ensemble (their mean is the estimate; each costs about 0.8 us per
@@ -652,6 +665,7 @@ impl FitArgs {
             relative_loss,
             weight_decay,
             paper_weight,
+            inputs,
             sector_asymmetry,
             ensemble,
         } = self;
@@ -663,6 +677,7 @@ impl FitArgs {
             relative_loss,
             weight_decay,
             paper_weight,
+            ambient: inputs == SurrogateInputs::Ambient,
             sector_asymmetry,
             ensemble,
             ..Default::default()

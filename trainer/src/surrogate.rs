@@ -2,9 +2,10 @@
 //! cases of `sim loads-dataset`, exported in the dense-layer blob format so `sim` evaluates it
 //! in pure Rust.
 //!
-//! Inputs (11, `sim::loads::surrogate::FEATURE_NAMES`): 10-minute sector means of wind speed
-//! (left, right, top, bottom), sector TIs, yaw offset (the paper's nine, the default), and
-//! with `sector_asymmetry` the window's spread of the left-right and top-bottom sector
+//! Inputs (`sim::loads::surrogate::FEATURE_NAMES`, the first 9, 11 or 13): 10-minute sector
+//! means of wind speed (left, right, top, bottom), sector TIs, yaw offset (the paper's nine),
+//! the farm's ambient wind speed and TI (with `ambient`, the default), and with
+//! `sector_asymmetry` the window's spread of the left-right and top-bottom sector
 //! differences. Output: blade-root flapwise DEL, kNm. Inputs and target are standardised for
 //! training; the standardisation is folded into the first and last layer before export, so
 //! the file maps raw inputs to kNm.
@@ -16,7 +17,9 @@ use tch::{Device, Kind, Tensor};
 use wakesteer_export::{
     build_blob, paper_header, Activation, ActorSpec, LayerSpec, PolicySpec, Provenance,
 };
-use wakesteer_sim::loads::surrogate::{FEATURE_NAMES, PAPER_INPUTS, SURROGATE_INPUTS};
+use wakesteer_sim::loads::surrogate::{
+    feature_column_index, AMBIENT_INPUTS, FEATURE_NAMES, PAPER_INPUTS, SURROGATE_INPUTS,
+};
 
 /// Fit settings.
 #[derive(Clone, Debug)]
@@ -41,8 +44,11 @@ pub struct FitConfig {
     /// Loss weight of rows from the paper's layout (`paper_layout` column), relative to 1
     /// for the other farm rows: the reward is computed there.
     pub paper_weight: f64,
-    /// Also feed the two sector-asymmetry spreads (an 11-input file); the default is the
-    /// paper's nine inputs (`docs/loads.md` compares both).
+    /// Also feed the farm's ambient wind speed and TI (an 11-input file, the default and
+    /// the shipped one); off, the paper's nine inputs (`docs/loads.md` compares them).
+    pub ambient: bool,
+    /// Also feed the two sector-asymmetry spreads after the ambient inputs (a 13-input
+    /// file; needs `ambient`).
     pub sector_asymmetry: bool,
     /// Networks in the ensemble (same data, initialisation seeds `seed..seed + ensemble`);
     /// the estimate is their mean, which averages out much of one fit's variance.
@@ -52,10 +58,10 @@ pub struct FitConfig {
 impl FitConfig {
     /// Inputs the network reads: the first this many features.
     pub fn n_inputs(&self) -> usize {
-        if self.sector_asymmetry {
-            SURROGATE_INPUTS
-        } else {
-            PAPER_INPUTS
+        match (self.ambient, self.sector_asymmetry) {
+            (_, true) => SURROGATE_INPUTS,
+            (true, false) => AMBIENT_INPUTS,
+            (false, false) => PAPER_INPUTS,
         }
     }
 }
@@ -71,6 +77,7 @@ impl Default for FitConfig {
             relative_loss: false,
             weight_decay: 0.0,
             paper_weight: 4.0,
+            ambient: true,
             sector_asymmetry: false,
             ensemble: 1,
         }
@@ -127,7 +134,10 @@ fn read_csv(path: &Path, n_inputs: usize) -> Result<(String, Data)> {
     };
     let fi: Vec<usize> = FEATURE_NAMES[..n_inputs]
         .iter()
-        .map(|f| idx(f))
+        .map(|f| {
+            feature_column_index(&cols, f)
+                .ok_or_else(|| malformed(path, format!("no column {f}")))
+        })
         .collect::<Result<_, _>>()?;
     let (di, wi, bi) = (idx("del_knm")?, idx("waked")?, idx("box")?);
     let ui = idx("upstream").ok();
@@ -208,6 +218,12 @@ pub fn fit(
     holdout_out: Option<&Path>,
     cfg: &FitConfig,
 ) -> Result<FitReport> {
+    if cfg.sector_asymmetry && !cfg.ambient {
+        return Err(Error::Fit(
+            "the sector-asymmetry inputs come after the ambient ones: fit with ambient inputs"
+                .into(),
+        ));
+    }
     let ni = cfg.n_inputs();
     let (header, d) = read_csv(data, ni)?;
     tch::set_num_threads(1);

@@ -179,6 +179,11 @@ struct LoadsDatasetArgs {
     /// Number of farm cases (each gives 3 windows x its 2-5 turbines rows).
     #[arg(long, default_value_t = 1200)]
     cases: usize,
+    /// Further cases of the paper's layout at the two checked conditions (10 m/s / TI 5 %,
+    /// 8 m/s / TI 8 %) on rolled base boxes, appended after the random ones (ids from
+    /// `--cases`).
+    #[arg(long, default_value_t = 0)]
+    paper_cases: usize,
     /// Seed of the case draw (and first seed of the base boxes).
     #[arg(long, default_value_t = 1)]
     seed: u64,
@@ -532,6 +537,7 @@ impl LoadsDatasetArgs {
     fn run(self) -> anyhow::Result<()> {
         let LoadsDatasetArgs {
             cases,
+            paper_cases,
             seed,
             boxes,
             threads,
@@ -539,10 +545,10 @@ impl LoadsDatasetArgs {
         } = self;
         use wakesteer_sim::loads::cases::BaseBoxes;
         use wakesteer_sim::loads::farm_cases::{
-            random_farm_cases, simulate_farm_case, FARM_CSV_HEADER,
+            paper_farm_cases, random_farm_cases, simulate_farm_case, FARM_CSV_HEADER,
         };
-        if boxes == 0 || cases == 0 {
-            return Err(anyhow!("--cases and --boxes must be > 0"));
+        if boxes == 0 || cases + paper_cases == 0 {
+            return Err(anyhow!("--boxes and --cases + --paper-cases must be > 0"));
         }
         let pb = bar(boxes as u64, "base boxes");
         let base = BaseBoxes::generate_on(
@@ -552,8 +558,9 @@ impl LoadsDatasetArgs {
         );
         pb.finish_and_clear();
         let box_ids: Vec<usize> = (0..boxes).collect();
-        let list = random_farm_cases(cases, seed, &box_ids);
-        let pb = bar(cases as u64, "farm load cases");
+        let mut list = random_farm_cases(cases, seed, &box_ids);
+        list.extend(paper_farm_cases(paper_cases, seed, &box_ids, cases));
+        let pb = bar(list.len() as u64, "farm load cases");
         let rows = wakesteer_sim::parallel::map_in_order(&list, threads, |case| {
             let text: Vec<String> = simulate_farm_case(case, &base)
                 .iter()
@@ -573,7 +580,7 @@ impl LoadsDatasetArgs {
         }
         std::fs::write(&out, text).with_context(|| out.display().to_string())?;
         println!(
-            "wrote {} ({cases} farm cases, {n_rows} turbine-windows, {boxes} boxes)",
+            "wrote {} ({cases} random + {paper_cases} paper-case farm cases, {n_rows} turbine-windows, {boxes} boxes)",
             out.display()
         );
         Ok(())

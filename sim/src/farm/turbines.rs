@@ -65,8 +65,11 @@ impl Farm {
         out: &mut [f64],
     ) {
         for (i, o) in out.iter_mut().enumerate().take(self.turbines.len()) {
-            let x =
-                crate::loads::surrogate::features(&self.sector_inputs(i), self.window_yaw_deg(i));
+            let x = crate::loads::surrogate::features(
+                &self.sector_inputs(i),
+                self.window_yaw_deg(i),
+                (self.cfg.ws_ms, self.cfg.ti),
+            );
             *o = surrogate.predict(&x);
         }
     }

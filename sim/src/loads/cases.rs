@@ -82,12 +82,34 @@ impl BaseBoxes {
     }
 
     pub(crate) fn scaled(&self, k: usize, sigma_ms: f64) -> Arc<TurbulenceBox> {
+        self.scaled_shifted(k, sigma_ms, (0, 0))
+    }
+
+    /// Box `k` scaled to `sigma_ms` and rolled cyclically by `shift_cells` = (lateral,
+    /// vertical) cells. A Mann box is periodic and statistically homogeneous, so a rolled box
+    /// is another realisation at the rotor (the rotor sees other eddies) with the same
+    /// spectrum, and it stays inside box `k`: data held out by box stays held out.
+    pub(crate) fn scaled_shifted(
+        &self,
+        k: usize,
+        sigma_ms: f64,
+        shift_cells: (usize, usize),
+    ) -> Arc<TurbulenceBox> {
         let b = &self.boxes[k % self.boxes.len()];
-        let data = b
-            .data()
-            .iter()
-            .map(|&v| (v as f64 * sigma_ms) as f32)
-            .collect();
+        let g = *b.grid();
+        let (sy, sz) = (shift_cells.0 % g.ny.max(1), shift_cells.1 % g.nz.max(1));
+        let src = b.data();
+        let mut data = Vec::with_capacity(src.len());
+        for ix in 0..g.nx {
+            for iy in 0..g.ny {
+                let jy = (iy + sy) % g.ny;
+                for iz in 0..g.nz {
+                    let jz = (iz + sz) % g.nz;
+                    let at = 3 * ((ix * g.ny + jy) * g.nz + jz);
+                    data.extend(src[at..at + 3].iter().map(|&v| (v as f64 * sigma_ms) as f32));
+                }
+            }
+        }
         let meta = crate::turbulence_box::BoxMeta {
             ti: sigma_ms,
             ..*b.meta()
@@ -174,5 +196,36 @@ impl LoadSample {
             "{:.4},{:.5},{:.3},{w},{dx:.3},{dy:.3},{uy:.3},{},{:.4},{:.4},{:.4},{:.4},{:.5},{:.5},{:.5},{:.5},{:.4},{:.4},{:.3}",
             c.ws_ms, c.ti, c.yaw_deg, c.box_seed, s.ws_ms[0], s.ws_ms[1], s.ws_ms[2], s.ws_ms[3], s.ti[0], s.ti[1], s.ti[2], s.ti[3], s.asym_std_ms[0], s.asym_std_ms[1], self.del_knm
         )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_rolled_box_is_the_box_sampled_at_shifted_coordinates() {
+        let grid = BoxGrid {
+            nx: 8,
+            ny: 6,
+            nz: 4,
+            dx: 3.0,
+            dy: 4.0,
+            dz: 4.0,
+        };
+        let base = BaseBoxes::generate_on(grid, 1, 7);
+        let plain = base.scaled(0, 0.5);
+        assert_eq!(plain.data(), base.scaled_shifted(0, 0.5, (0, 0)).data());
+        let rolled = base.scaled_shifted(0, 0.5, (2, 3));
+        for ix in 0..grid.nx {
+            for iy in 0..grid.ny {
+                for iz in 0..grid.nz {
+                    let (x, y, z) = (ix as f64 * 3.0, iy as f64 * 4.0, iz as f64 * 4.0);
+                    let want = plain.sample_uvw(x, y + 8.0, z + 12.0);
+                    assert_eq!(rolled.sample_uvw(x, y, z), want, "{ix} {iy} {iz}");
+                }
+            }
+        }
+        assert_ne!(rolled.data(), plain.data());
     }
 }

@@ -111,7 +111,11 @@ pub fn run_box(
                 out.features.push(
                     (0..n)
                         .map(|i| {
-                            super::surrogate::features(&f.sector_inputs(i), f.window_yaw_deg(i))
+                            super::surrogate::features(
+                                &f.sector_inputs(i),
+                                f.window_yaw_deg(i),
+                                (cond.ws_ms, cond.ti),
+                            )
                         })
                         .collect(),
                 );
@@ -534,7 +538,10 @@ pub fn agreement_detail_from_rows(
     );
     let fcols: Vec<usize> = super::surrogate::FEATURE_NAMES[..surrogate.input_dim()]
         .iter()
-        .map(|f| col(f))
+        .map(|f| {
+            super::surrogate::feature_column_index(&header, f)
+                .ok_or_else(|| RowsError::MissingColumn(f.to_string()))
+        })
         .collect::<Result<_, _>>()?;
     let (cps, crf) = (col("del_surrogate")?, col("del_rainflow")?);
     // (ws, ti) bits -> (box, setting, t) -> per turbine (turbine, surrogate, rainflow)

@@ -3,7 +3,8 @@
 //! case or a window, or moving to a new setpoint at the yaw-rate limit; see `yaw_plan`), so that free, single-, double-
 //! and triple-waked rotors and partial wakes all occur; a share of the cases is the paper's
 //! layout (3 inline at 6 D) at many yaw settings (40 % of the cases, half of them at the two
-//! conditions `check.rs` tests: 10 m/s / TI 5 %, 8 m/s / TI 8 %). Each case spins up until the wakes have
+//! conditions `check.rs` tests: 10 m/s / TI 5 %, 8 m/s / TI 8 %), and [`paper_farm_cases`]
+//! add further cases of the paper's case at exactly those two conditions. Each case spins up until the wakes have
 //! passed the last rotor, then runs [`WINDOWS_PER_CASE`] 10-minute windows; every turbine
 //! gives one row per window: its sector inputs and window-mean yaw (the surrogate's inputs,
 //! computed as in the loop) and the rainflow DEL of its simulated flapwise moment.
@@ -49,6 +50,11 @@ pub struct FarmCase {
     pub box_index: usize,
     /// The paper's layout (3 inline at 6 D).
     pub paper_layout: bool,
+    /// Cyclic roll of the base box, (lateral, vertical) cells: another realisation of the
+    /// same box at the rotors ([`BaseBoxes`]); (0, 0) for the [`random_farm_cases`].
+    pub box_shift_cells: (usize, usize),
+    /// Seed of the small-scale (wake-added turbulence) field.
+    pub small_scale_seed: u64,
 }
 
 /// Number of upstream rotors whose wake can reach turbine `i` (upstream, within 1.2 D
@@ -146,6 +152,59 @@ pub fn random_farm_cases(n: usize, seed: u64, boxes: &[usize]) -> Vec<FarmCase> 
                 yaw_plan_deg,
                 box_index,
                 paper_layout,
+                box_shift_cells: (0, 0),
+                small_scale_seed: 1 + box_index as u64,
+            }
+        })
+        .collect()
+}
+
+/// `n` further cases of the paper's layout (3 inline at 6 D) at the two conditions the
+/// reward is checked at, alternating 10 m/s / TI 5 % and 8 m/s / TI 8 %, ids from
+/// `first_id`. Why: there a DEL error of a few per cent in the baseline's largest DEL moves
+/// the max-to-max Delta by several points, and the random cases put only a tenth of their
+/// rows there. Each case rolls its base box by a random lateral and vertical shift and draws
+/// its own small-scale field, so the cases on one box are not one turbulence realisation
+/// (a box's cases would otherwise differ in their yaws only). Yaw plans as [`yaw_plan`];
+/// in half of the cases the second turbine's yaw takes the sign of the first's (wake
+/// steering as a policy does it: both wakes pushed to one side, across the last rotor,
+/// where the farm's largest DELs are), and in half the last turbine stays at 0 (it has no
+/// wake to steer, and a trained policy mostly leaves it there).
+pub fn paper_farm_cases(n: usize, seed: u64, boxes: &[usize], first_id: usize) -> Vec<FarmCase> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x7061_7065_725f_6361);
+    let grid = farm_case_grid();
+    (0..n)
+        .map(|k| {
+            let id = first_id + k;
+            let box_index = boxes[k % boxes.len().max(1)];
+            let (ws_ms, ti) = if k % 2 == 0 { (10.0, 0.05) } else { (8.0, 0.08) };
+            let layout_d: Vec<(f64, f64)> = (0..3).map(|i| (6.0 * i as f64, 0.0)).collect();
+            let box_shift_cells = (rng.gen_range(0..grid.ny), rng.gen_range(0..grid.nz));
+            let small_scale_seed = rng.gen_range(1_000..u32::MAX as u64);
+            let mut yaw_plan_deg = yaw_plan(&mut rng, layout_d.len());
+            if rng.gen_bool(0.5) {
+                // Steering: the second turbine turned the same way as the first, the pattern
+                // a trained policy settles on, which sends both wakes across the last rotor
+                // (the farm's largest DELs).
+                for w in &mut yaw_plan_deg {
+                    w[1] = w[1].abs() * w[0].signum();
+                }
+            }
+            if rng.gen_bool(0.5) {
+                for w in &mut yaw_plan_deg {
+                    w[2] = 0.0;
+                }
+            }
+            FarmCase {
+                id,
+                ws_ms,
+                ti,
+                layout_d,
+                yaw_plan_deg,
+                box_index,
+                paper_layout: true,
+                box_shift_cells,
+                small_scale_seed,
             }
         })
         .collect()
@@ -179,8 +238,8 @@ pub fn simulate_farm_case(case: &FarmCase, boxes: &BaseBoxes) -> Vec<FarmLoadRow
     cfg.ti = case.ti;
     cfg.turbines_xy_m = case.layout_d.iter().map(|&(x, y)| (x * d, y * d)).collect();
     let n = cfg.turbines_xy_m.len();
-    let turb = boxes.scaled(case.box_index, case.ti * case.ws_ms);
-    let models = Arc::new(FarmModels::new(&cfg, 1 + case.box_index as u64));
+    let turb = boxes.scaled_shifted(case.box_index, case.ti * case.ws_ms, case.box_shift_cells);
+    let models = Arc::new(FarmModels::new(&cfg, case.small_scale_seed));
     let dt = cfg.dt_s;
     let mut farm = Farm::new(cfg, turb, models);
     farm.reset_yaw_to(&case.yaw_plan_deg[0]);
@@ -280,5 +339,31 @@ mod tests {
         assert!((50..110).contains(&paper), "{paper}");
         // Same seed, same cases.
         assert_eq!(cases, random_farm_cases(200, 3, &[0, 1, 2]));
+    }
+
+    #[test]
+    fn paper_cases_are_the_checked_conditions_on_rolled_boxes() {
+        let cases = paper_farm_cases(40, 3, &[4, 5], 200);
+        assert_eq!(cases[0].id, 200);
+        assert!(cases.iter().all(|c| c.paper_layout && c.layout_d.len() == 3));
+        let at10 = cases.iter().filter(|c| c.ws_ms == 10.0 && c.ti == 0.05).count();
+        let at8 = cases.iter().filter(|c| c.ws_ms == 8.0 && c.ti == 0.08).count();
+        assert_eq!((at10, at8), (20, 20));
+        assert!(cases.iter().all(|c| [4, 5].contains(&c.box_index)));
+        // Rolled boxes and own small-scale fields: the cases of one box differ.
+        let shifts: std::collections::HashSet<_> =
+            cases.iter().map(|c| c.box_shift_cells).collect();
+        assert!(shifts.len() > 30, "{}", shifts.len());
+        let last_at_zero = cases
+            .iter()
+            .filter(|c| c.yaw_plan_deg.iter().all(|w| w[2] == 0.0))
+            .count();
+        assert!((10..35).contains(&last_at_zero), "{last_at_zero}");
+        let steered = cases
+            .iter()
+            .filter(|c| c.yaw_plan_deg.iter().all(|w| w[0] * w[1] >= 0.0))
+            .count();
+        assert!(steered > 20, "{steered}");
+        assert_eq!(cases, paper_farm_cases(40, 3, &[4, 5], 200));
     }
 }

@@ -1,12 +1,13 @@
 //! The sector-averaged DEL surrogate, evaluated in pure Rust through the runtime's dense-layer
 //! evaluator (no tch): inputs are the 10-minute means of the four rotor sectors' wind speed
-//! and TI plus the yaw offset (the paper's nine), and the window's spread of the left-right
-//! and top-bottom sector differences (two more, `docs/loads.md` says why); output the
-//! 10-minute blade-root flapwise DEL (kNm).
+//! and TI plus the yaw offset (the paper's nine), the farm's ambient wind speed and TI (two
+//! more, the shipped file's), and the window's spread of the left-right and top-bottom
+//! sector differences (two more, tried; `docs/loads.md` says why); output the 10-minute
+//! blade-root flapwise DEL (kNm).
 //!
-//! The file is a policy-format blob (`docs/blob-format.md`) with `input_dim` 11 (or 9: a
-//! surrogate on the paper's inputs only, which reads the first nine features), one network
-//! or an ensemble of several whose estimates are averaged, provenance source 2. Input standardisation and output scaling are folded into the first
+//! The file is a policy-format blob (`docs/blob-format.md`) whose `input_dim` (9, 11 or 13)
+//! says how many of the features, in order, it reads; one network or an ensemble of several
+//! whose estimates are averaged, provenance source 2. Input standardisation and output scaling are folded into the first
 //! and last layers by `trainer surrogate fit`, so evaluation is just the network.
 
 use crate::sensors::SectorInputs;
@@ -14,14 +15,19 @@ use std::path::{Path, PathBuf};
 use wakesteer_export::AlignedBytes;
 use wakesteer_runtime::{Activation, ActorView, BlobError, LayerView, Policy};
 
-/// Inputs: ws left, right, top, bottom (m/s), TI left, right, top, bottom, yaw (deg),
-/// std of (left - right) and of (top - bottom) sector-mean wind speed (m/s).
-pub const SURROGATE_INPUTS: usize = 11;
-
+/// Inputs: ws left, right, top, bottom (m/s), TI left, right, top, bottom, yaw (deg), the
+/// farm's ambient (free-stream) hub-height wind speed (m/s) and TI, and the std of
+/// (left - right) and of (top - bottom) sector-mean wind speed (m/s).
+pub const SURROGATE_INPUTS: usize = 13;
 /// The paper's inputs: the first nine features. A 9-input surrogate file is still accepted.
 pub const PAPER_INPUTS: usize = 9;
-
-/// The inputs' column names in load-case CSV files (`cases::CSV_HEADER`), in input order.
+/// The paper's inputs and the ambient conditions: the first eleven features (the shipped
+/// file). Why: a rotor's sector means and TIs alone do not tell a double-waked rotor in 5 %
+/// ambient TI from a single-waked one in 12 %, whose DELs differ (`docs/loads.md`).
+pub const AMBIENT_INPUTS: usize = 11;
+/// The inputs' column names in load-case CSV files (`farm_cases::FARM_CSV_HEADER`; the
+/// ambient conditions are its `ws_ms` and `ti` columns, see [`feature_columns`]) and in
+/// `sim surrogate-check --rows-out`, in input order.
 pub const FEATURE_NAMES: [&str; SURROGATE_INPUTS] = [
     "ws_left",
     "ws_right",
@@ -32,9 +38,31 @@ pub const FEATURE_NAMES: [&str; SURROGATE_INPUTS] = [
     "ti_top",
     "ti_bottom",
     "yaw_deg",
+    "ambient_ws_ms",
+    "ambient_ti",
     "asym_lr_std",
     "asym_tb_std",
 ];
+
+/// Column names a CSV file may give feature `name` under, first choice first: the load-case
+/// files name the ambient conditions `ws_ms` and `ti` (the case's inflow).
+pub fn feature_columns(name: &str) -> &'static [&'static str] {
+    match name {
+        "ambient_ws_ms" => &["ambient_ws_ms", "ws_ms"],
+        "ambient_ti" => &["ambient_ti", "ti"],
+        _ => match FEATURE_NAMES.iter().position(|f| *f == name) {
+            Some(k) => std::slice::from_ref(&FEATURE_NAMES[k]),
+            None => &[],
+        },
+    }
+}
+
+/// Where feature `name` is in a CSV `header`: the first of its [`feature_columns`] present.
+pub fn feature_column_index(header: &[&str], name: &str) -> Option<usize> {
+    feature_columns(name)
+        .iter()
+        .find_map(|c| header.iter().position(|h| h == c))
+}
 
 /// One network's layers: (inputs, outputs, activation, weights, bias).
 type Layers = Vec<(usize, usize, Activation, Vec<f32>, Vec<f32>)>;
@@ -48,8 +76,9 @@ pub struct DelSurrogate {
     members: Vec<Layers>,
 }
 
-/// The feature vector in the surrogate's input order.
-pub fn features(s: &SectorInputs, yaw_deg: f64) -> [f32; SURROGATE_INPUTS] {
+/// The feature vector in the surrogate's input order; `ambient` is the farm's free-stream
+/// (wind speed m/s, TI).
+pub fn features(s: &SectorInputs, yaw_deg: f64, ambient: (f64, f64)) -> [f32; SURROGATE_INPUTS] {
     [
         s.ws_ms[0] as f32,
         s.ws_ms[1] as f32,
@@ -60,6 +89,8 @@ pub fn features(s: &SectorInputs, yaw_deg: f64) -> [f32; SURROGATE_INPUTS] {
         s.ti[2] as f32,
         s.ti[3] as f32,
         yaw_deg as f32,
+        ambient.0 as f32,
+        ambient.1 as f32,
         s.asym_std_ms[0] as f32,
         s.asym_std_ms[1] as f32,
     ]
@@ -130,14 +161,14 @@ impl DelSurrogate {
             .actors()
             .iter()
             .all(|a| a.layers.last().is_some_and(|l| l.outputs == 1));
-        if !(input_dim == SURROGATE_INPUTS || input_dim == PAPER_INPUTS)
+        if ![PAPER_INPUTS, AMBIENT_INPUTS, SURROGATE_INPUTS].contains(&input_dim)
             || p.actors().is_empty()
             || !outputs_one
         {
             return Err(SurrogateError::NotASurrogate {
                 path: None,
                 reason: format!(
-                    "input_dim {} (want {SURROGATE_INPUTS} or {PAPER_INPUTS}), {} networks (want at least one, each with one output)",
+                    "input_dim {} (want {PAPER_INPUTS}, {AMBIENT_INPUTS} or {SURROGATE_INPUTS}), {} networks (want at least one, each with one output)",
                     p.header().input_dim,
                     p.actors().len()
                 ),

@@ -91,11 +91,7 @@ pub fn run(
     );
     if let Some(s) = surrogate {
         let n = 100_000;
-        let x = crate::loads::surrogate::features(
-            &agents.sector_inputs(1),
-            0.0,
-            (agents.config().ws_ms, agents.config().ti),
-        );
+        let x = agents.surrogate_features(1);
         let t0 = thread_cpu_s();
         let mut acc = 0.0;
         for k in 0..n {

@@ -135,8 +135,7 @@ fn read_csv(path: &Path, n_inputs: usize) -> Result<(String, Data)> {
     let fi: Vec<usize> = FEATURE_NAMES[..n_inputs]
         .iter()
         .map(|f| {
-            feature_column_index(&cols, f)
-                .ok_or_else(|| malformed(path, format!("no column {f}")))
+            feature_column_index(&cols, f).ok_or_else(|| malformed(path, format!("no column {f}")))
         })
         .collect::<Result<_, _>>()?;
     let (di, wi, bi) = (idx("del_knm")?, idx("waked")?, idx("box")?);

@@ -65,13 +65,18 @@ impl Farm {
         out: &mut [f64],
     ) {
         for (i, o) in out.iter_mut().enumerate().take(self.turbines.len()) {
-            let x = crate::loads::surrogate::features(
-                &self.sector_inputs(i),
-                self.window_yaw_deg(i),
-                (self.cfg.ws_ms, self.cfg.ti),
-            );
-            *o = surrogate.predict(&x);
+            *o = surrogate.predict(&self.surrogate_features(i));
         }
+    }
+
+    /// Turbine `i`'s DEL-surrogate inputs now: its sector statistics, window-mean yaw and
+    /// the farm's ambient wind speed and TI (`FEATURE_NAMES` order).
+    pub fn surrogate_features(&self, i: usize) -> [f32; crate::loads::surrogate::SURROGATE_INPUTS] {
+        crate::loads::surrogate::features(
+            &self.sector_inputs(i),
+            self.window_yaw_deg(i),
+            (self.cfg.ws_ms, self.cfg.ti),
+        )
     }
 
     /// Mean yaw offset of turbine `i` over the sensor window, deg.

@@ -106,7 +106,11 @@ impl BaseBoxes {
                 for iz in 0..g.nz {
                     let jz = (iz + sz) % g.nz;
                     let at = 3 * ((ix * g.ny + jy) * g.nz + jz);
-                    data.extend(src[at..at + 3].iter().map(|&v| (v as f64 * sigma_ms) as f32));
+                    data.extend(
+                        src[at..at + 3]
+                            .iter()
+                            .map(|&v| (v as f64 * sigma_ms) as f32),
+                    );
                 }
             }
         }

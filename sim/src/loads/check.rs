@@ -108,17 +108,8 @@ pub fn run_box(
                 }
                 out.surrogate.push(f.del_estimates(surrogate));
                 out.rainflow.push(l.dels());
-                out.features.push(
-                    (0..n)
-                        .map(|i| {
-                            super::surrogate::features(
-                                &f.sector_inputs(i),
-                                f.window_yaw_deg(i),
-                                (cond.ws_ms, cond.ti),
-                            )
-                        })
-                        .collect(),
-                );
+                out.features
+                    .push((0..n).map(|i| f.surrogate_features(i)).collect());
             }
         }
         out

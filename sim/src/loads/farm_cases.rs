@@ -104,6 +104,11 @@ fn yaw_plan(rng: &mut ChaCha8Rng, n: usize) -> Vec<Vec<f64>> {
     plan
 }
 
+/// The paper's layout in rotor diameters: 3 turbines inline at 6 D.
+fn paper_layout_d() -> Vec<(f64, f64)> {
+    (0..3).map(|i| (6.0 * i as f64, 0.0)).collect()
+}
+
 /// `n` random cases on base boxes `boxes` (indices into the [`BaseBoxes`]).
 pub fn random_farm_cases(n: usize, seed: u64, boxes: &[usize]) -> Vec<FarmCase> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
@@ -119,7 +124,7 @@ pub fn random_farm_cases(n: usize, seed: u64, boxes: &[usize]) -> Vec<FarmCase> 
                     1 => (8.0, 0.08),
                     _ => (rng.gen_range(5.0..15.0), rng.gen_range(0.03..0.15)),
                 };
-                let layout = (0..3).map(|i| (6.0 * i as f64, 0.0)).collect();
+                let layout = paper_layout_d();
                 (ws, ti, layout, true)
             } else {
                 let n_t = rng.gen_range(2..=5);
@@ -177,8 +182,12 @@ pub fn paper_farm_cases(n: usize, seed: u64, boxes: &[usize], first_id: usize) -
         .map(|k| {
             let id = first_id + k;
             let box_index = boxes[k % boxes.len().max(1)];
-            let (ws_ms, ti) = if k % 2 == 0 { (10.0, 0.05) } else { (8.0, 0.08) };
-            let layout_d: Vec<(f64, f64)> = (0..3).map(|i| (6.0 * i as f64, 0.0)).collect();
+            let (ws_ms, ti) = if k % 2 == 0 {
+                (10.0, 0.05)
+            } else {
+                (8.0, 0.08)
+            };
+            let layout_d = paper_layout_d();
             let box_shift_cells = (rng.gen_range(0..grid.ny), rng.gen_range(0..grid.nz));
             let small_scale_seed = rng.gen_range(1_000..u32::MAX as u64);
             let mut yaw_plan_deg = yaw_plan(&mut rng, layout_d.len());
@@ -345,9 +354,17 @@ mod tests {
     fn paper_cases_are_the_checked_conditions_on_rolled_boxes() {
         let cases = paper_farm_cases(40, 3, &[4, 5], 200);
         assert_eq!(cases[0].id, 200);
-        assert!(cases.iter().all(|c| c.paper_layout && c.layout_d.len() == 3));
-        let at10 = cases.iter().filter(|c| c.ws_ms == 10.0 && c.ti == 0.05).count();
-        let at8 = cases.iter().filter(|c| c.ws_ms == 8.0 && c.ti == 0.08).count();
+        assert!(cases
+            .iter()
+            .all(|c| c.paper_layout && c.layout_d.len() == 3));
+        let at10 = cases
+            .iter()
+            .filter(|c| c.ws_ms == 10.0 && c.ti == 0.05)
+            .count();
+        let at8 = cases
+            .iter()
+            .filter(|c| c.ws_ms == 8.0 && c.ti == 0.08)
+            .count();
         assert_eq!((at10, at8), (20, 20));
         assert!(cases.iter().all(|c| [4, 5].contains(&c.box_index)));
         // Rolled boxes and own small-scale fields: the cases of one box differ.

@@ -1,11 +1,15 @@
 //! Adam with PyTorch's update rule, written out (rather than tch's optimiser) so that its
 //! moments and step count can be checkpointed and a resumed run continues bit for bit.
+//!
+//! The parameters are the agents' stacked tensors (one per layer for all agents, see
+//! `sac.rs`), so one step is a handful of in-place element-wise operations per layer, as in
+//! PyTorch's single-tensor Adam: `m.lerp_(g, 1 - b1)`, `v = b2 v + (1 - b2) g^2`,
+//! `p -= lr / c1 * m / (sqrt(v) / sqrt(c2) + eps)`.
 
-use tch::{nn, Tensor};
+use tch::Tensor;
 
 /// Adam (PyTorch semantics: bias-corrected moments, eps outside the square root) over a
-/// fixed, name-sorted list of variables. Written here rather than tch's optimiser so that its
-/// state can be checkpointed and a resumed run continues bit for bit.
+/// fixed, named list of parameter tensors.
 pub struct Adam {
     names: Vec<String>,
     vars: Vec<Tensor>,
@@ -20,14 +24,13 @@ impl Adam {
     const B2: f64 = 0.999;
     const EPS: f64 = 1e-8;
 
-    pub(crate) fn new(vs: &nn::VarStore, prefix: &str, lr: f64) -> Self {
-        let mut named: Vec<(String, Tensor)> = vs.variables().into_iter().collect();
-        named.sort_by(|a, b| a.0.cmp(&b.0));
-        let m = named.iter().map(|(_, t)| t.zeros_like()).collect();
-        let v = named.iter().map(|(_, t)| t.zeros_like()).collect();
+    /// Adam over `params` (name, tensor with `requires_grad`), learning rate `lr`.
+    pub(crate) fn new(params: Vec<(String, Tensor)>, lr: f64) -> Self {
+        let m = params.iter().map(|(_, t)| t.zeros_like()).collect();
+        let v = params.iter().map(|(_, t)| t.zeros_like()).collect();
         Adam {
-            names: named.iter().map(|(n, _)| format!("{prefix}.{n}")).collect(),
-            vars: named.into_iter().map(|(_, t)| t).collect(),
+            names: params.iter().map(|(n, _)| n.clone()).collect(),
+            vars: params.into_iter().map(|(_, t)| t).collect(),
             m,
             v,
             t: 0,
@@ -35,7 +38,7 @@ impl Adam {
         }
     }
 
-    pub(crate) fn zero_grad(&mut self) {
+    fn zero_grad(&mut self) {
         for x in &mut self.vars {
             x.zero_grad();
         }
@@ -46,27 +49,27 @@ impl Adam {
         self.zero_grad();
         loss.backward();
         self.t += 1;
-        let (c1, c2) = (
-            1.0 - Self::B1.powi(self.t as i32),
-            1.0 - Self::B2.powi(self.t as i32),
-        );
+        let c1 = 1.0 - Self::B1.powi(self.t as i32);
+        let c2_sqrt = (1.0 - Self::B2.powi(self.t as i32)).sqrt();
+        let step = self.lr / c1;
         tch::no_grad(|| {
             for ((x, m), v) in self.vars.iter_mut().zip(&mut self.m).zip(&mut self.v) {
                 let g = x.grad();
                 if !g.defined() {
                     continue;
                 }
-                let new_m = &*m * Self::B1 + &g * (1.0 - Self::B1);
-                let new_v = &*v * Self::B2 + g.square() * (1.0 - Self::B2);
-                m.copy_(&new_m);
-                v.copy_(&new_v);
-                let upd = (&new_m / c1) / ((&new_v / c2).sqrt() + Self::EPS) * self.lr;
-                let nx = &*x - upd;
-                x.copy_(&nx);
+                let _ = m.lerp_(&g, 1.0 - Self::B1);
+                let _ = v.g_mul_scalar_(Self::B2);
+                let _ = v.addcmul_(&(&g * (1.0 - Self::B2)), &g);
+                let mut denom = v.sqrt();
+                let _ = denom.g_div_scalar_(c2_sqrt);
+                let _ = denom.g_add_scalar_(Self::EPS);
+                let _ = x.addcdiv_(&(&*m * -step), &denom);
             }
         });
     }
 
+    /// The moments, named `adam_m.<param>` / `adam_v.<param>`.
     pub(crate) fn state(&self) -> Vec<(String, Tensor)> {
         let mut out = Vec::new();
         for (i, n) in self.names.iter().enumerate() {

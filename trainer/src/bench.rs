@@ -56,7 +56,53 @@ pub fn training_steps_per_s(cfg: &Config, steps: usize) -> Result<(f64, [f64; 3]
     let o = train::train_steps(&cfg, "bench", &out, cfg.sac.learning_starts + steps, false);
     let _ = std::fs::remove_dir_all(&out);
     let o = o?;
-    let (a, st, u) = o.phase_secs;
+    let p = o.phase_secs;
     let t = o.learning_secs.max(1e-9);
-    Ok((o.learning_steps as f64 / t, [a / t, st / t, u / t]))
+    Ok((
+        o.learning_steps as f64 / t,
+        [p.acting / t, p.stepping / t, p.updating / t],
+    ))
+}
+
+/// Wall time of one SAC update of every agent together (s, median of `repeats` timings of
+/// `updates` updates each, after a warm-up), on random minibatches of the config's shapes,
+/// with `torch_threads` intra-op threads; `cost_critics` as the Lagrangian method has them.
+pub fn update_secs(
+    cfg: &Config,
+    cost_critics: bool,
+    torch_threads: i32,
+    updates: usize,
+    repeats: usize,
+) -> Result<f64> {
+    use crate::sac::Agents;
+    use tch::{Kind, Tensor};
+    tch::set_num_threads(torch_threads.max(1));
+    tch::manual_seed(1);
+    let n = cfg.env.n_turbines as i64;
+    let b = cfg.sac.batch_size as i64;
+    let d = wakesteer_export::runtime::OBS_DIM as i64;
+    let mut agents = Agents::new(&cfg.sac, n as usize, d, cost_critics)?;
+    let opts = (Kind::Float, tch::Device::Cpu);
+    let batch = crate::replay::Batch {
+        obs: Tensor::rand([n, b, d], opts),
+        actions: Tensor::rand([n, b, 1], opts) * 2.0 - 1.0,
+        rewards: Tensor::rand([n, b, 1], opts) * 0.1,
+        costs: cost_critics.then(|| Tensor::rand([n, b, 1], opts)),
+        next_obs: Tensor::rand([n, b, d], opts),
+        dones: Tensor::zeros([n, b, 1], opts),
+    };
+    for _ in 0..updates.min(20) {
+        agents.update(&batch, 0.5);
+    }
+    let mut times: Vec<f64> = (0..repeats.max(1))
+        .map(|_| {
+            let t = std::time::Instant::now();
+            for _ in 0..updates {
+                agents.update(&batch, 0.5);
+            }
+            t.elapsed().as_secs_f64() / updates as f64
+        })
+        .collect();
+    times.sort_by(f64::total_cmp);
+    Ok(times[times.len() / 2])
 }

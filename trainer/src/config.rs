@@ -124,6 +124,26 @@ pub struct EnvConfig {
     /// The wake model's parts (`[env.wake]`: deficit, deflection, superposition,
     /// added_turbulence, rotor_average; defaults: the paper's set-up).
     pub wake: wakesteer_sim::WakeModels,
+    /// Yaw dead band, deg: the commanded offset only starts to move when the policy's target
+    /// differs from it by more than this, then moves at the rate limit until it reaches the
+    /// target (the runtime's dead band with hysteresis; written into the blob header, so the
+    /// turbine does what training saw). 0: none, the paper's set-up.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub yaw_deadband_deg: f64,
+}
+
+/// Keys added after the paper's set-up are left out of the saved config while at their
+/// defaults, so a run's config hash (and its blob) stays what it was before they existed.
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
+}
+
+fn is_one(x: &f64) -> bool {
+    *x == 1.0
+}
+
+fn is_default<T: Default + PartialEq>(x: &T) -> bool {
+    *x == T::default()
 }
 
 impl Default for EnvConfig {
@@ -153,6 +173,7 @@ impl Default for EnvConfig {
             layout: "row".into(),
             wd_deg: 270.0,
             wake: wakesteer_sim::WakeModels::default(),
+            yaw_deadband_deg: 0.0,
         }
     }
 }
@@ -231,6 +252,70 @@ pub struct TrainConfig {
     pub updates_per_step: usize,
     /// Write a checkpoint every this many episodes (reset intervals).
     pub checkpoint_every_episodes: usize,
+    /// How the load limit enters learning: `"penalty"` (the paper's shaped reward) or
+    /// `"lagrangian"` (reward = power gain, a cost critic and a multiplier, `[lagrangian]`).
+    #[serde(skip_serializing_if = "is_default")]
+    pub constraint: ConstraintMethod,
+    /// Weight of the paper's penalty in the shaped reward (`"penalty"` only): 1 is the paper;
+    /// 0.01 puts the penalty (percent points) in the power reward's units (a fraction).
+    #[serde(skip_serializing_if = "is_one")]
+    pub penalty_scale: f64,
+    /// Yaw-activity term: each agent's reward loses this times its turbine's yaw travel in
+    /// the control interval, in units of the full rate step (`yaw_rate_deg_s x
+    /// control_interval_s`). 0: none (the paper).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub yaw_travel_cost: f64,
+}
+
+/// The constraint method (`[train] constraint`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ConstraintMethod {
+    /// The paper's shaped reward: r_power + penalty_scale x min(0, Delta_max - Delta), floored.
+    #[default]
+    Penalty,
+    /// SAC-Lagrangian: reward r_power, cost Delta / Delta_max, twin cost critics, one shared
+    /// PID multiplier (`lagrangian.rs`).
+    Lagrangian,
+}
+
+/// The Lagrangian method's multiplier (`[lagrangian]`; `lagrangian.rs` has the rule).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LagrangianConfig {
+    /// Target of the smoothed cost Delta / Delta_max: a margin below the limit (1) against
+    /// the estimator's noise and the spread between boxes.
+    pub cost_target: f64,
+    /// Proportional gain (per unit of cost error).
+    pub kp: f64,
+    /// Integral gain (per unit of cost error and vector step).
+    pub ki: f64,
+    /// Derivative gain (on rises of the smoothed cost only).
+    pub kd: f64,
+    /// Starting multiplier.
+    pub lambda_init: f64,
+    /// Upper clamp of the multiplier (and of its integral).
+    pub lambda_max: f64,
+    /// Exponential-average factor of the measured cost per vector step (0: no smoothing).
+    pub cost_ema: f64,
+    /// Environment steps before the multiplier starts to move (default: `sac.learning_starts`
+    /// when 0).
+    pub warmup_steps: usize,
+}
+
+impl Default for LagrangianConfig {
+    fn default() -> Self {
+        LagrangianConfig {
+            cost_target: 0.85,
+            kp: 0.5,
+            ki: 0.005,
+            kd: 0.0,
+            lambda_init: 0.0,
+            lambda_max: 50.0,
+            cost_ema: 0.9,
+            warmup_steps: 0,
+        }
+    }
 }
 
 impl Default for TrainConfig {
@@ -242,6 +327,9 @@ impl Default for TrainConfig {
             threads: 2,
             updates_per_step: 1,
             checkpoint_every_episodes: 1,
+            constraint: ConstraintMethod::Penalty,
+            penalty_scale: 1.0,
+            yaw_travel_cost: 0.0,
         }
     }
 }
@@ -256,6 +344,9 @@ pub struct Config {
     pub sac: SacConfig,
     /// Run.
     pub train: TrainConfig,
+    /// The Lagrangian method's multiplier (read with `train.constraint = "lagrangian"`).
+    #[serde(skip_serializing_if = "is_default")]
+    pub lagrangian: LagrangianConfig,
 }
 
 impl Config {
@@ -340,6 +431,41 @@ impl Config {
             return Err(Error::Config(format!(
                 "config: env.window_len must be 1..={}",
                 wakesteer_export::runtime::MAX_WINDOW
+            )));
+        }
+        let t = &self.train;
+        let l = &self.lagrangian;
+        let finite_nonneg = |k: &str, v: f64| {
+            if v.is_finite() && v >= 0.0 {
+                Ok(())
+            } else {
+                Err(Error::Config(format!(
+                    "config: {k} = {v}: expected a finite value >= 0"
+                )))
+            }
+        };
+        finite_nonneg("env.yaw_deadband_deg", e.yaw_deadband_deg)?;
+        finite_nonneg("train.penalty_scale", t.penalty_scale)?;
+        finite_nonneg("train.yaw_travel_cost", t.yaw_travel_cost)?;
+        for (k, v) in [
+            ("lagrangian.kp", l.kp),
+            ("lagrangian.ki", l.ki),
+            ("lagrangian.kd", l.kd),
+            ("lagrangian.lambda_init", l.lambda_init),
+            ("lagrangian.lambda_max", l.lambda_max),
+        ] {
+            finite_nonneg(k, v)?;
+        }
+        if !(l.cost_target > 0.0 && l.cost_target.is_finite()) {
+            return Err(Error::Config(format!(
+                "config: lagrangian.cost_target = {}: expected > 0 (a fraction of Delta_max, e.g. 0.85)",
+                l.cost_target
+            )));
+        }
+        if !(0.0..1.0).contains(&l.cost_ema) {
+            return Err(Error::Config(format!(
+                "config: lagrangian.cost_ema = {}: expected [0, 1)",
+                l.cost_ema
             )));
         }
         if self.sac.batch_size == 0 || self.sac.buffer_size < self.sac.batch_size {

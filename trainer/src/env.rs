@@ -114,6 +114,9 @@ pub struct StepResult {
     pub rainflow: Option<DelPair>,
     /// The episode was cut here by the reset interval (bootstrap, not terminal).
     pub truncated: bool,
+    /// Each agent turbine's yaw travel over the interval, deg (|yaw at the end - yaw at the
+    /// start|: within one interval the drive moves one way at most).
+    pub yaw_travel_deg: Vec<f64>,
 }
 
 /// Why a control step could not give a reward.
@@ -405,8 +408,21 @@ impl FarmEnv {
     /// One control interval with yaw-offset setpoints (deg) for the agents' farm (evaluation
     /// through the runtime, which produces setpoints itself).
     pub fn step_setpoints(&mut self, setpoints: &[f64]) -> Result<StepResult, EnvError> {
+        let yaw_before: Vec<f64> = self
+            .agents
+            .turbines()
+            .iter()
+            .map(|t| t.actuator.yaw_deg)
+            .collect();
         self.agents.set_yaw_setpoints(setpoints);
         let (pa, pb) = self.advance();
+        let yaw_travel_deg = self
+            .agents
+            .turbines()
+            .iter()
+            .zip(&yaw_before)
+            .map(|(t, y0)| (t.actuator.yaw_deg - y0).abs())
+            .collect();
         let surrogate = DelPair::new(
             self.agents.del_estimates(&self.surrogate),
             self.baseline.del_estimates(&self.surrogate),
@@ -446,6 +462,7 @@ impl FarmEnv {
             surrogate,
             rainflow,
             truncated,
+            yaw_travel_deg,
         })
     }
 }

@@ -10,7 +10,9 @@ pub mod env;
 pub mod episodes;
 pub mod error;
 pub mod eval;
+pub mod lagrangian;
 pub mod metrics;
+pub mod objective;
 pub mod reward;
 pub mod static_yaw;
 

@@ -209,6 +209,9 @@ struct BenchArgs {
     /// native-kernel comparison runs in a child process.
     #[arg(long, hide = true)]
     training_only: bool,
+    /// Print only the time of one update of every agent (ms) and stop.
+    #[arg(long, hide = true)]
+    update_only: bool,
 }
 
 /// Write a policy blob for the runtime.
@@ -433,8 +436,19 @@ impl BenchArgs {
             env_steps,
             no_rainflow_training,
             training_only,
+            update_only,
         } = self;
         let (cfg, _) = Config::load(&config)?;
+        if update_only {
+            for (cost, threads) in [(false, 1), (false, 2), (true, 1), (true, 2)] {
+                let s = bench::update_secs(&cfg, cost, threads, 50, 5)?;
+                println!(
+                    "update of all agents: cost critics {cost}, {threads} thread(s): {:.2} ms",
+                    s * 1e3
+                );
+            }
+            return Ok(());
+        }
         let full = cfg.train.total_steps;
         let est = cfg.env.del_estimator;
         let (sps, share) = bench::training_steps_per_s(&cfg, steps)?;

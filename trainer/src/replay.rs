@@ -1,10 +1,11 @@
-//! The per-agent replay buffer (a ring of transitions, raw f32) and its minibatches, sampled
-//! with a seeded RNG; saved and loaded raw for checkpoints.
+//! The per-agent replay buffer (a ring of transitions, raw f32) and the agents' stacked
+//! minibatches, sampled with a seeded RNG; saved and loaded raw for checkpoints.
 
 use crate::error::{malformed, IoAt, Result};
 use tch::Tensor;
 
-/// A minibatch as tensors: obs [B, 6], actions [B, 1], rewards [B, 1], next obs, dones [B, 1].
+/// Every agent's minibatch, stacked: obs `[N, B, 6]`, actions, rewards, costs `[N, B, 1]`,
+/// next obs, dones.
 pub struct Batch {
     /// Observations.
     pub obs: Tensor,
@@ -12,6 +13,8 @@ pub struct Batch {
     pub actions: Tensor,
     /// Rewards.
     pub rewards: Tensor,
+    /// Constraint costs (the Lagrangian method's; `None` when no learner reads them).
+    pub costs: Option<Tensor>,
     /// Next observations.
     pub next_obs: Tensor,
     /// 1 for terminal transitions (never for truncations).
@@ -28,6 +31,7 @@ pub struct ReplayBuffer {
     next_obs: Vec<f32>,
     actions: Vec<f32>,
     rewards: Vec<f32>,
+    costs: Vec<f32>,
     dones: Vec<f32>,
 }
 
@@ -43,6 +47,7 @@ impl ReplayBuffer {
             next_obs: vec![0.0; cap * obs_dim],
             actions: vec![0.0; cap],
             rewards: vec![0.0; cap],
+            costs: vec![0.0; cap],
             dones: vec![0.0; cap],
         }
     }
@@ -57,22 +62,32 @@ impl ReplayBuffer {
         self.len == 0
     }
 
-    /// Add one transition.
-    pub fn push(&mut self, obs: &[f32], action: f32, reward: f32, next_obs: &[f32], done: bool) {
+    /// Add one transition (`cost`: the constraint cost of the step, 0 when unused).
+    pub fn push(
+        &mut self,
+        obs: &[f32],
+        action: f32,
+        reward: f32,
+        cost: f32,
+        next_obs: &[f32],
+        done: bool,
+    ) {
         let d = self.obs_dim;
         let h = self.head;
         self.obs[h * d..(h + 1) * d].copy_from_slice(&obs[..d]);
         self.next_obs[h * d..(h + 1) * d].copy_from_slice(&next_obs[..d]);
         self.actions[h] = action;
         self.rewards[h] = reward;
+        self.costs[h] = cost;
         self.dones[h] = if done { 1.0 } else { 0.0 };
         self.head = (self.head + 1) % self.cap;
         self.len = (self.len + 1).min(self.cap);
     }
 
-    /// Write the buffer (capacity, length, head, then the arrays as f32 LE) to `path`.
+    /// Write the buffer (capacity, length, head, then the arrays obs, next obs, actions,
+    /// rewards, costs, dones as f32 LE) to `path`.
     pub fn save(&self, path: &std::path::Path) -> std::io::Result<()> {
-        let mut out = Vec::with_capacity(24 + 4 * (self.len * (2 * self.obs_dim + 3)));
+        let mut out = Vec::with_capacity(24 + 4 * (self.len * (2 * self.obs_dim + 4)));
         for v in [self.cap as u64, self.len as u64, self.head as u64] {
             out.extend_from_slice(&v.to_le_bytes());
         }
@@ -83,6 +98,7 @@ impl ReplayBuffer {
             &self.next_obs[..n * d],
             &self.actions[..n],
             &self.rewards[..n],
+            &self.costs[..n],
             &self.dones[..n],
         ] {
             for v in arr {
@@ -105,7 +121,7 @@ impl ReplayBuffer {
             u(2).ok_or_else(|| malformed(path, "short buffer file"))?,
         );
         let d = self.obs_dim;
-        if cap != self.cap || len > cap || b.len() != 24 + 4 * len * (2 * d + 3) {
+        if cap != self.cap || len > cap || b.len() != 24 + 4 * len * (2 * d + 4) {
             return Err(malformed(
                 path,
                 "replay buffer file does not match the config",
@@ -119,6 +135,7 @@ impl ReplayBuffer {
             &mut self.next_obs[..len * d],
             &mut self.actions[..len],
             &mut self.rewards[..len],
+            &mut self.costs[..len],
             &mut self.dones[..len],
         ] {
             for v in arr.iter_mut() {
@@ -130,23 +147,42 @@ impl ReplayBuffer {
         Ok(())
     }
 
-    /// A uniform minibatch.
-    pub fn sample(&self, n: usize, rng: &mut impl rand::Rng) -> Batch {
-        let d = self.obs_dim;
-        let idx: Vec<usize> = (0..n).map(|_| rng.gen_range(0..self.len)).collect();
-        let gather = |src: &[f32], w: usize| {
-            let mut v = Vec::with_capacity(n * w);
-            for &i in &idx {
-                v.extend_from_slice(&src[i * w..(i + 1) * w]);
-            }
-            Tensor::from_slice(&v).view([n as i64, w as i64])
-        };
-        Batch {
-            obs: gather(&self.obs, d),
-            actions: gather(&self.actions, 1),
-            rewards: gather(&self.rewards, 1),
-            next_obs: gather(&self.next_obs, d),
-            dones: gather(&self.dones, 1),
+    /// Append the rows `idx` of one array of width `w` to `out`.
+    fn gather(out: &mut Vec<f32>, src: &[f32], w: usize, idx: &[usize]) {
+        for &i in idx {
+            out.extend_from_slice(&src[i * w..(i + 1) * w]);
         }
+    }
+}
+
+/// One uniform minibatch of `n` transitions per agent (agent `i` from `buffers[i]`, its
+/// indices drawn from `rng` in agent order), stacked into `[N, n, .]` tensors with one copy
+/// per array; `with_costs` adds the costs.
+pub fn sample_stacked(
+    buffers: &[ReplayBuffer],
+    n: usize,
+    with_costs: bool,
+    rng: &mut impl rand::Rng,
+) -> Batch {
+    let agents = buffers.len();
+    let d = buffers.first().map_or(0, |b| b.obs_dim);
+    let idx: Vec<Vec<usize>> = buffers
+        .iter()
+        .map(|b| (0..n).map(|_| rng.gen_range(0..b.len)).collect())
+        .collect();
+    let stack = |pick: &dyn Fn(&ReplayBuffer) -> &[f32], w: usize| {
+        let mut v = Vec::with_capacity(agents * n * w);
+        for (b, idx) in buffers.iter().zip(&idx) {
+            ReplayBuffer::gather(&mut v, pick(b), w, idx);
+        }
+        Tensor::from_slice(&v).view([agents as i64, n as i64, w as i64])
+    };
+    Batch {
+        obs: stack(&|b| &b.obs, d),
+        actions: stack(&|b| &b.actions, 1),
+        rewards: stack(&|b| &b.rewards, 1),
+        costs: with_costs.then(|| stack(&|b| &b.costs, 1)),
+        next_obs: stack(&|b| &b.next_obs, d),
+        dones: stack(&|b| &b.dones, 1),
     }
 }

@@ -1,174 +1,232 @@
-//! Soft Actor-Critic for one agent, after CleanRL's `sac_continuous_action.py`: the whole
-//! update reads top to bottom in [`Sac::update`]. I-SAC is one of these per turbine.
+//! I-SAC: one Soft Actor-Critic learner per turbine, after CleanRL's
+//! `sac_continuous_action.py`; the whole update reads top to bottom in [`Agents::update`].
 //!
-//! Actor: obs -> 256 -> 256 (ReLU) -> mean, log-std (tanh-squashed into [-5, 2]); actions
-//! tanh(N(mean, std)) in [-1, 1]. Two Q networks (obs, action) -> 256 -> 256 -> 1 with
-//! Polyak-averaged targets; entropy coefficient tuned toward target entropy -|A|.
+//! The learners are independent (each its own networks, minibatch, noise, entropy
+//! coefficient and optimiser moments), but their tensors are stacked along a leading
+//! "group" axis, so one update of every agent is one sequence of batched matrix products
+//! (`baddbmm` over `[G, B, in] x [G, in, out]`) instead of `N` sequences of small ones.
+//! Batching changes no mathematics: each agent's loss only reaches its own slice of the
+//! stacked parameters, and Adam is element-wise.
+//!
+//! Networks (per agent): actor obs -> 256 -> 256 (ReLU) -> (mean, log-std), the log-std
+//! tanh-squashed into [-5, 2], actions tanh(N(mean, std)) in [-1, 1]; `critics_per_agent`
+//! Q networks (obs, action) -> 256 -> 256 -> 1 with Polyak-averaged targets: the twin reward
+//! critics and, for the Lagrangian method, a twin cost critic (`docs/trainer.md`). Entropy
+//! coefficient tuned toward the target entropy -|A| = -1.
 
 use crate::adam::Adam;
 use crate::config::SacConfig;
 use crate::error::{Error, Result};
-use tch::nn::{self, Module};
 use tch::{Kind, Tensor};
 
 pub use crate::replay::{Batch, ReplayBuffer};
 
 const LOG_STD_MIN: f64 = -5.0;
 const LOG_STD_MAX: f64 = 2.0;
+/// Action dimension of one agent (its turbine's yaw).
+pub const ACTION_DIM: i64 = 1;
 
-/// A linear layer initialised as PyTorch's `nn.Linear` (and so CleanRL): weights and bias
-/// uniform in +-1/sqrt(fan_in). tch's default weight init is Kaiming-uniform with the ReLU
-/// gain, bound sqrt(6/fan_in), about 2.4x larger.
-pub fn torch_linear<'a>(
-    p: impl std::borrow::Borrow<nn::Path<'a>>,
-    inputs: i64,
-    outputs: i64,
-) -> nn::Linear {
-    let bound = 1.0 / (inputs as f64).sqrt();
-    let init = nn::Init::Uniform {
-        lo: -bound,
-        up: bound,
-    };
-    nn::linear(
-        p,
-        inputs,
-        outputs,
-        nn::LinearConfig {
-            ws_init: init,
-            bs_init: Some(init),
-            bias: true,
-        },
-    )
+/// `G` linear layers side by side: weights `[G, in, out]`, bias `[G, 1, out]`, each slice
+/// initialised as PyTorch's `nn.Linear` (and so CleanRL): uniform in +-1/sqrt(fan_in).
+pub struct GroupLinear {
+    /// Weights, `[G, in, out]` (the transpose of `nn.Linear`'s `[out, in]`).
+    pub w: Tensor,
+    /// Bias, `[G, 1, out]`.
+    pub b: Tensor,
 }
 
-fn mlp(p: nn::Path, inputs: i64, hidden: i64, outputs: i64) -> nn::Sequential {
-    nn::seq()
-        .add(torch_linear(&p / "fc1", inputs, hidden))
-        .add_fn(|x| x.relu())
-        .add(torch_linear(&p / "fc2", hidden, hidden))
-        .add_fn(|x| x.relu())
-        .add(torch_linear(&p / "fc3", hidden, outputs))
+impl GroupLinear {
+    fn new(groups: i64, inputs: i64, outputs: i64) -> Self {
+        let bound = 1.0 / (inputs as f64).sqrt();
+        let uniform = |shape: &[i64]| {
+            let mut t = Tensor::empty(shape, (Kind::Float, tch::Device::Cpu));
+            let _ = t.uniform_(-bound, bound);
+            t.set_requires_grad(true)
+        };
+        let w = uniform(&[groups, inputs, outputs]);
+        let b = uniform(&[groups, 1, outputs]);
+        GroupLinear { w, b }
+    }
+
+    /// `x [G, B, in] -> [G, B, out]`.
+    fn forward(&self, x: &Tensor) -> Tensor {
+        self.b.baddbmm(x, &self.w, 1.0, 1.0)
+    }
+
+    /// Forward with the weights treated as constants: gradients reach `x` only. The actor
+    /// loss needs dQ/da, never the critics' weight gradients (CleanRL computes and discards
+    /// them), so this saves a third of the actor phase's arithmetic and changes no result.
+    fn forward_frozen(&self, x: &Tensor) -> Tensor {
+        self.b.detach().baddbmm(x, &self.w.detach(), 1.0, 1.0)
+    }
 }
 
-/// The actor's layers (kept separately so the mean head can be exported).
-pub struct Actor {
-    /// First hidden layer.
-    pub fc1: nn::Linear,
-    /// Second hidden layer.
-    pub fc2: nn::Linear,
-    /// Mean head.
-    pub fc_mean: nn::Linear,
-    /// Log-std head.
-    pub fc_logstd: nn::Linear,
+/// A stack of group-linear layers with ReLU between them (none after the last).
+pub struct GroupMlp {
+    /// The layers, input first.
+    pub layers: Vec<GroupLinear>,
 }
 
-impl Actor {
-    fn new(p: &nn::Path, obs_dim: i64, hidden: i64) -> Self {
-        Actor {
-            fc1: torch_linear(p / "fc1", obs_dim, hidden),
-            fc2: torch_linear(p / "fc2", hidden, hidden),
-            fc_mean: torch_linear(p / "fc_mean", hidden, 1),
-            fc_logstd: torch_linear(p / "fc_logstd", hidden, 1),
+impl GroupMlp {
+    fn new(groups: i64, widths: &[i64]) -> Self {
+        GroupMlp {
+            layers: widths
+                .windows(2)
+                .map(|w| GroupLinear::new(groups, w[0], w[1]))
+                .collect(),
         }
     }
 
-    fn trunk(&self, obs: &Tensor) -> Tensor {
-        self.fc2.forward(&self.fc1.forward(obs).relu()).relu()
+    fn run(&self, x: &Tensor, frozen: bool) -> Tensor {
+        let last = self.layers.len() - 1;
+        let mut h = x.shallow_clone();
+        for (k, l) in self.layers.iter().enumerate() {
+            h = if frozen {
+                l.forward_frozen(&h)
+            } else {
+                l.forward(&h)
+            };
+            if k < last {
+                h = h.relu();
+            }
+        }
+        h
     }
 
-    /// (mean, log_std) of the pre-squash Gaussian.
+    /// Every parameter tensor, named `<prefix>.fc<k>.{w,b}`, in layer order.
+    fn named(&self, prefix: &str) -> Vec<(String, Tensor)> {
+        let mut out = Vec::new();
+        for (k, l) in self.layers.iter().enumerate() {
+            out.push((format!("{prefix}.fc{}.w", k + 1), l.w.shallow_clone()));
+            out.push((format!("{prefix}.fc{}.b", k + 1), l.b.shallow_clone()));
+        }
+        out
+    }
+
+    /// Overwrite every parameter with `src`'s (same shapes), without gradient tracking.
+    fn copy_from(&mut self, src: &GroupMlp) {
+        tch::no_grad(|| {
+            for (d, s) in self.layers.iter_mut().zip(&src.layers) {
+                d.w.copy_(&s.w);
+                d.b.copy_(&s.b);
+            }
+        });
+    }
+}
+
+/// The agents' actors: the trunk and a two-column head (column 0 the mean, column 1 the
+/// log-std), stacked over agents.
+pub struct Actors {
+    /// obs -> hidden -> hidden -> 2.
+    pub net: GroupMlp,
+}
+
+impl Actors {
+    /// (mean, log_std) of the pre-squash Gaussian, each `[N, B, 1]`, for `obs [N, B, obs]`.
     pub fn dist(&self, obs: &Tensor) -> (Tensor, Tensor) {
-        let h = self.trunk(obs);
-        let log_std = self.fc_logstd.forward(&h).tanh();
+        let out = self.net.run(obs, false);
+        let mean = out.narrow(2, 0, 1);
+        let log_std = out.narrow(2, 1, 1).tanh();
         let log_std = LOG_STD_MIN + 0.5 * (LOG_STD_MAX - LOG_STD_MIN) * (log_std + 1.0);
-        (self.fc_mean.forward(&h), log_std)
+        (mean, log_std)
     }
 
-    /// A sampled action, its log-probability, and the deterministic action tanh(mean).
-    pub fn sample(&self, obs: &Tensor) -> (Tensor, Tensor, Tensor) {
-        let eps = standard_normal(obs.size()[0]);
-        self.sample_with(obs, &eps)
-    }
-
-    /// [`Actor::sample`] with the standard normal draw `eps` [B, 1] given.
+    /// A sampled action, its log-probability and the deterministic action tanh(mean), each
+    /// `[N, B, 1]`, with the standard normal draw `eps [N, B, 1]` given.
     pub fn sample_with(&self, obs: &Tensor, eps: &Tensor) -> (Tensor, Tensor, Tensor) {
         let (mean, log_std) = self.dist(obs);
         let std = log_std.exp();
         let x = &mean + &std * eps;
         let y = x.tanh();
+        // log N(x; mean, std) - log(1 - tanh(x)^2 + 1e-6), the tanh change of variables.
         let log_prob = -((&x - &mean) / &std).square() * 0.5
             - &log_std
             - 0.5 * (2.0 * std::f64::consts::PI).ln();
-        let one_minus: Tensor = y.square().neg() + (1.0 + 1e-6);
-        let squash = one_minus.log();
-        let log_prob = (log_prob - squash).sum_dim_intlist([1i64].as_slice(), true, Kind::Float);
+        let squash = (y.square().neg() + (1.0 + 1e-6)).log();
+        let log_prob = (log_prob - squash).sum_dim_intlist([2i64].as_slice(), true, Kind::Float);
         (y, log_prob, mean.tanh())
+    }
+
+    /// [`Actors::sample_with`] with the draw from torch's global generator.
+    pub fn sample(&self, obs: &Tensor) -> (Tensor, Tensor, Tensor) {
+        let s = obs.size();
+        self.sample_with(obs, &standard_normal(s[0], s[1]))
     }
 }
 
-/// A [B, 1] standard normal draw from torch's global generator (what `randn_like` of the
-/// [B, 1] mean draws).
-fn standard_normal(batch: i64) -> Tensor {
-    Tensor::randn([batch, 1], (Kind::Float, tch::Device::Cpu))
+/// A `[N, B, 1]` standard normal draw from torch's global generator.
+fn standard_normal(agents: i64, batch: i64) -> Tensor {
+    Tensor::randn([agents, batch, 1], (Kind::Float, tch::Device::Cpu))
 }
 
-/// The Gaussian draws of one [`Sac::update`], in the order the update uses them. CleanRL
-/// draws them inside the update; drawing them first, on the calling thread, leaves torch's
-/// global generator untouched while learners update on parallel threads, so the result does
-/// not depend on how many threads there are.
-pub struct UpdateNoise {
-    next_action: Tensor,
-    /// Per policy iteration: the actor-loss draw and, with autotune, the alpha-loss draw.
-    policy: Vec<(Tensor, Option<Tensor>)>,
-}
-
-/// One SAC learner.
-pub struct Sac {
-    cfg: SacConfig,
-    /// Actor parameters.
-    pub actor_vs: nn::VarStore,
-    /// The actor.
-    pub actor: Actor,
-    q_vs: nn::VarStore,
-    q1: nn::Sequential,
-    q2: nn::Sequential,
-    target_vs: nn::VarStore,
-    q1_target: nn::Sequential,
-    q2_target: nn::Sequential,
-    log_alpha: Tensor,
-    actor_opt: Adam,
-    q_opt: Adam,
-    alpha_opt: Option<Adam>,
-    alpha_vs: nn::VarStore,
-    target_entropy: f64,
-    updates: usize,
-}
-
-/// Losses of one update, for the metrics file.
+/// Losses and estimates of one update, averaged over agents, for the metrics file.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Losses {
-    /// Mean of the two critics' MSE.
+    /// Mean of the two reward critics' MSE.
     pub q_loss: f64,
     /// Actor loss (last policy update).
     pub actor_loss: f64,
-    /// Entropy coefficient.
+    /// Entropy coefficient of agent 0.
     pub alpha: f64,
+    /// The cost critics' estimate on the minibatch, times (1 - gamma): a per-step cost
+    /// comparable with the measured one (0 without cost critics).
+    pub cost_q: f64,
 }
 
-impl Sac {
-    /// A learner for `obs_dim` observations and one action.
-    pub fn new(cfg: &SacConfig, obs_dim: i64) -> Result<Self> {
-        let dev = tch::Device::Cpu;
-        let actor_vs = nn::VarStore::new(dev);
-        let actor = Actor::new(&actor_vs.root(), obs_dim, cfg.hidden);
-        let q_vs = nn::VarStore::new(dev);
-        let q1 = mlp(q_vs.root() / "q1", obs_dim + 1, cfg.hidden, 1);
-        let q2 = mlp(q_vs.root() / "q2", obs_dim + 1, cfg.hidden, 1);
-        let mut target_vs = nn::VarStore::new(dev);
-        let q1_target = mlp(target_vs.root() / "q1", obs_dim + 1, cfg.hidden, 1);
-        let q2_target = mlp(target_vs.root() / "q2", obs_dim + 1, cfg.hidden, 1);
-        target_vs.copy(&q_vs)?;
-        let alpha_vs = nn::VarStore::new(dev);
+/// Adam step counts and the update counter, what a resumed run needs besides the tensors.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Counters {
+    /// Actor optimiser steps.
+    pub actor_steps: i64,
+    /// Critic optimiser steps.
+    pub critic_steps: i64,
+    /// Entropy-coefficient optimiser steps (0 without autotune).
+    pub alpha_steps: i64,
+    /// Critic updates so far (the delayed actor update counts them).
+    pub updates: i64,
+}
+
+/// Every agent's SAC learner, stacked.
+pub struct Agents {
+    cfg: SacConfig,
+    n: i64,
+    obs_dim: i64,
+    /// Q networks per agent: 2 (twin reward critics) or 4 (and a twin cost critic).
+    critics_per_agent: i64,
+    /// The actors.
+    pub actors: Actors,
+    critics: GroupMlp,
+    critics_target: GroupMlp,
+    /// log alpha per agent, `[N, 1, 1]`.
+    log_alpha: Tensor,
+    actor_opt: Adam,
+    critic_opt: Adam,
+    alpha_opt: Option<Adam>,
+    target_entropy: f64,
+    updates: i64,
+}
+
+impl Agents {
+    /// `n` learners for `obs_dim` observations and one action each; `cost_critics` adds a
+    /// twin cost critic per agent (the Lagrangian method). Initialised from torch's global
+    /// generator (seed it first).
+    pub fn new(cfg: &SacConfig, n: usize, obs_dim: i64, cost_critics: bool) -> Result<Self> {
+        if n == 0 {
+            return Err(Error::Config("I-SAC needs at least one agent".into()));
+        }
+        let n = n as i64;
+        let h = cfg.hidden;
+        let k = if cost_critics { 4 } else { 2 };
+        let actors = Actors {
+            net: GroupMlp::new(n, &[obs_dim, h, h, 2]),
+        };
+        let critics = GroupMlp::new(n * k, &[obs_dim + ACTION_DIM, h, h, 1]);
+        let mut critics_target = GroupMlp::new(n * k, &[obs_dim + ACTION_DIM, h, h, 1]);
+        critics_target.copy_from(&critics);
+        for l in &critics_target.layers {
+            let _ = l.w.set_requires_grad(false);
+            let _ = l.b.set_requires_grad(false);
+        }
         // CleanRL: a tuned coefficient starts at alpha = 1 (log_alpha = 0); a fixed one is
         // `alpha`.
         let alpha0 = if cfg.autotune {
@@ -176,152 +234,184 @@ impl Sac {
         } else {
             cfg.alpha
         };
-        let log_alpha = alpha_vs
-            .root()
-            .var("log_alpha", &[1], nn::Init::Const(alpha0.ln()));
-        let actor_opt = Adam::new(&actor_vs, "actor", cfg.policy_lr);
-        let q_opt = Adam::new(&q_vs, "q", cfg.q_lr);
-        let alpha_opt = if cfg.autotune {
-            Some(Adam::new(&alpha_vs, "alpha", cfg.alpha_lr))
-        } else {
-            None
-        };
-        Ok(Sac {
+        let log_alpha = Tensor::full([n, 1, 1], alpha0.ln(), (Kind::Float, tch::Device::Cpu))
+            .set_requires_grad(true);
+        let actor_opt = Adam::new(actors.net.named("actor"), cfg.policy_lr);
+        let critic_opt = Adam::new(critics.named("critic"), cfg.q_lr);
+        let alpha_opt = cfg.autotune.then(|| {
+            Adam::new(
+                vec![("log_alpha".into(), log_alpha.shallow_clone())],
+                cfg.alpha_lr,
+            )
+        });
+        Ok(Agents {
             cfg: cfg.clone(),
-            actor_vs,
-            actor,
-            q_vs,
-            q1,
-            q2,
-            target_vs,
-            q1_target,
-            q2_target,
+            n,
+            obs_dim,
+            critics_per_agent: k,
+            actors,
+            critics,
+            critics_target,
             log_alpha,
             actor_opt,
-            q_opt,
+            critic_opt,
             alpha_opt,
-            alpha_vs,
-            target_entropy: -1.0,
+            target_entropy: -(ACTION_DIM as f64),
             updates: 0,
         })
     }
 
-    fn q(net: &nn::Sequential, obs: &Tensor, act: &Tensor) -> Tensor {
-        net.forward(&Tensor::cat(&[obs, act], 1))
+    /// Number of agents.
+    pub fn len(&self) -> usize {
+        self.n as usize
     }
 
-    /// Current entropy coefficient.
-    pub fn alpha(&self) -> f64 {
-        self.log_alpha.exp().double_value(&[0])
+    /// True without agents (never: [`Agents::new`] refuses it).
+    pub fn is_empty(&self) -> bool {
+        self.n == 0
     }
 
-    /// Stochastic actions for a batch of observations [N, 6] -> [N] in [-1, 1].
+    /// Whether each agent has a cost critic.
+    pub fn has_cost_critics(&self) -> bool {
+        self.critics_per_agent == 4
+    }
+
+    /// Entropy coefficient of agent `i`.
+    pub fn alpha(&self, i: usize) -> f64 {
+        self.log_alpha.exp().double_value(&[i as i64, 0, 0])
+    }
+
+    /// Every critic of every agent on `(obs, action)`: `[N, B, obs] x [N, B, 1] ->
+    /// [N, K, B, 1]`, each agent's input repeated for its K critics.
+    fn q_all(&self, net: &GroupMlp, obs: &Tensor, act: &Tensor, frozen: bool) -> Tensor {
+        let (n, k) = (self.n, self.critics_per_agent);
+        let b = obs.size()[1];
+        let x = Tensor::cat(&[obs, act], 2)
+            .unsqueeze(1)
+            .expand([n, k, b, self.obs_dim + ACTION_DIM], false)
+            .reshape([n * k, b, self.obs_dim + ACTION_DIM]);
+        net.run(&x, frozen).view([n, k, b, 1])
+    }
+
+    /// Stochastic actions for observations `[N, E, obs]` (agent-major) -> `N x E` values in
+    /// [-1, 1], agent-major; the noise comes from torch's global generator.
     pub fn act(&self, obs: &Tensor) -> Vec<f32> {
-        let a = tch::no_grad(|| self.actor.sample(obs).0);
-        let a = a.view([-1]);
-        let n = a.size()[0] as usize;
-        let mut v = vec![0f32; n];
-        a.copy_data(&mut v, n);
+        let a = tch::no_grad(|| self.actors.sample(obs).0)
+            .contiguous()
+            .view([-1]);
+        let len = a.size()[0] as usize;
+        let mut v = vec![0f32; len];
+        a.copy_data(&mut v, len);
         v
     }
 
-    /// One gradient step of the critics, and of actor and alpha every `policy_frequency`.
-    pub fn update(&mut self, b: &Batch) -> Losses {
-        let noise = self.draw_update_noise(b.obs.size()[0]);
-        self.update_with_noise(b, noise)
-    }
-
-    /// Draw, from torch's global generator, the noise the next update of a `batch`-row
-    /// minibatch uses (see [`UpdateNoise`]).
-    pub fn draw_update_noise(&self, batch: i64) -> UpdateNoise {
-        let next_action = standard_normal(batch);
-        let mut policy = Vec::new();
-        if self.updates % self.cfg.policy_frequency.max(1) == 0 {
-            for _ in 0..self.cfg.policy_frequency.max(1) {
-                let actor = standard_normal(batch);
-                let alpha = self.alpha_opt.as_ref().map(|_| standard_normal(batch));
-                policy.push((actor, alpha));
-            }
-        }
-        UpdateNoise {
-            next_action,
-            policy,
-        }
-    }
-
-    /// [`Sac::update`] with its noise drawn beforehand by [`Sac::draw_update_noise`]; touches
-    /// no global random state, so learners may update on parallel threads.
-    pub fn update_with_noise(&mut self, b: &Batch, noise: UpdateNoise) -> Losses {
+    /// One gradient step of every agent's critics, and of actor and alpha every
+    /// `policy_frequency`-th call (then `policy_frequency` times, CleanRL / TD3 style).
+    /// `lambda` is the Lagrange multiplier on the cost critic (ignored without one). The
+    /// Gaussian draws come from torch's global generator, in the order used below.
+    pub fn update(&mut self, b: &Batch, lambda: f64) -> Losses {
+        let (n, batch) = (self.n, b.obs.size()[1]);
+        let gamma = self.cfg.gamma;
         let alpha = self.log_alpha.exp().detach();
-        // Critic target: r + gamma (1 - done) (min Q_target(s', a') - alpha log pi(a'|s')).
-        let next_q = tch::no_grad(|| {
-            let (next_a, next_logp, _) = self.actor.sample_with(&b.next_obs, &noise.next_action);
-            let q1t = Self::q(&self.q1_target, &b.next_obs, &next_a);
-            let q2t = Self::q(&self.q2_target, &b.next_obs, &next_a);
-            let min_q = q1t.minimum(&q2t) - &alpha * next_logp;
-            &b.rewards + (1.0 - &b.dones) * self.cfg.gamma * min_q
-        });
-        let q1 = Self::q(&self.q1, &b.obs, &b.actions);
-        let q2 = Self::q(&self.q2, &b.obs, &b.actions);
-        let q_loss =
-            (&q1 - &next_q).square().mean(Kind::Float) + (&q2 - &next_q).square().mean(Kind::Float);
-        self.q_opt.backward_step(&q_loss);
-        let mut losses = Losses {
-            q_loss: q_loss.double_value(&[]) / 2.0,
-            actor_loss: 0.0,
-            alpha: self.alpha(),
-        };
 
-        // Delayed policy update, `policy_frequency` times to compensate (CleanRL, TD3 style).
-        if !noise.policy.is_empty() {
-            for (actor_eps, alpha_eps) in &noise.policy {
-                let (pi, logp, _) = self.actor.sample_with(&b.obs, actor_eps);
-                let min_q = Self::q(&self.q1, &b.obs, &pi).minimum(&Self::q(&self.q2, &b.obs, &pi));
+        // Critic targets. Reward: r + gamma (1 - done) (min of the twin targets - alpha log pi);
+        // cost: c + gamma (1 - done) max of the twin cost targets (pessimistic, no entropy).
+        let target = tch::no_grad(|| {
+            let (next_a, next_logp, _) = self
+                .actors
+                .sample_with(&b.next_obs, &standard_normal(n, batch));
+            let qt = self.q_all(&self.critics_target, &b.next_obs, &next_a, false);
+            let soft_q = qt.select(1, 0).minimum(&qt.select(1, 1)) - &alpha * next_logp;
+            let reward_y: Tensor = &b.rewards + (1.0 - &b.dones) * gamma * soft_q;
+            let mut ys = vec![reward_y.shallow_clone(), reward_y];
+            if let (true, Some(costs)) = (self.has_cost_critics(), &b.costs) {
+                let qc = qt.select(1, 2).maximum(&qt.select(1, 3));
+                let cost_y: Tensor = costs + (1.0 - &b.dones) * gamma * qc;
+                ys.push(cost_y.shallow_clone());
+                ys.push(cost_y);
+            }
+            Tensor::stack(&ys, 1)
+        });
+        let q = self.q_all(&self.critics, &b.obs, &b.actions, false);
+        // Per agent and critic: MSE over the minibatch; summed over critics and agents (each
+        // agent's gradient is its own, as if it were updated alone).
+        let mse = (&q - &target)
+            .square()
+            .mean_dim([2i64, 3].as_slice(), false, Kind::Float);
+        let q_loss = mse.sum(Kind::Float);
+        self.critic_opt.backward_step(&q_loss);
+        let mut losses = Losses {
+            q_loss: mse.narrow(1, 0, 2).mean(Kind::Float).double_value(&[]),
+            actor_loss: 0.0,
+            alpha: self.alpha(0),
+            cost_q: 0.0,
+        };
+        if self.has_cost_critics() {
+            let qc = q.narrow(1, 2, 2).mean(Kind::Float).double_value(&[]);
+            losses.cost_q = qc * (1.0 - gamma);
+        }
+
+        // Delayed policy update, `policy_frequency` times to compensate.
+        let every = self.cfg.policy_frequency.max(1) as i64;
+        if self.updates % every == 0 {
+            for _ in 0..every {
+                let (pi, logp, _) = self.actors.sample_with(&b.obs, &standard_normal(n, batch));
+                let q_pi = self.q_all(&self.critics, &b.obs, &pi, true);
+                let q_reward = q_pi.select(1, 0).minimum(&q_pi.select(1, 1));
                 let alpha = self.log_alpha.exp().detach();
-                let actor_loss = (&alpha * &logp - min_q).mean(Kind::Float);
-                self.actor_opt.backward_step(&actor_loss);
-                self.q_opt.zero_grad(); // the actor loss also reached the critics' gradients
-                losses.actor_loss = actor_loss.double_value(&[]);
-                if let (Some(opt), Some(eps)) = (self.alpha_opt.as_mut(), alpha_eps) {
-                    let logp = tch::no_grad(|| self.actor.sample_with(&b.obs, eps).1);
-                    let alpha_loss =
-                        (-self.log_alpha.exp() * (logp + self.target_entropy)).mean(Kind::Float);
+                // Penalty method: alpha log pi - Q_r. Lagrangian (SAC-Lag):
+                // (alpha log pi - Q_r + lambda Q_c) / (1 + lambda).
+                let per_sample = if self.has_cost_critics() {
+                    let q_cost = q_pi.select(1, 2).maximum(&q_pi.select(1, 3));
+                    (&alpha * &logp - q_reward + q_cost * lambda) / (1.0 + lambda)
+                } else {
+                    &alpha * &logp - q_reward
+                };
+                let per_agent = per_sample.mean_dim([1i64, 2].as_slice(), false, Kind::Float);
+                self.actor_opt.backward_step(&per_agent.sum(Kind::Float));
+                losses.actor_loss = per_agent.mean(Kind::Float).double_value(&[]);
+                if let Some(opt) = self.alpha_opt.as_mut() {
+                    let logp = tch::no_grad(|| {
+                        self.actors
+                            .sample_with(&b.obs, &standard_normal(n, batch))
+                            .1
+                    });
+                    let alpha_loss = (-self.log_alpha.exp() * (logp + self.target_entropy))
+                        .mean_dim([1i64, 2].as_slice(), false, Kind::Float)
+                        .sum(Kind::Float);
                     opt.backward_step(&alpha_loss);
                 }
             }
-            losses.alpha = self.alpha();
+            losses.alpha = self.alpha(0);
         }
-        // Polyak-averaged targets.
-        if self.updates % self.cfg.target_network_frequency.max(1) == 0 {
+
+        // Polyak-averaged targets: target <- tau source + (1 - tau) target.
+        if self.updates % self.cfg.target_network_frequency.max(1) as i64 == 0 {
             let tau = self.cfg.tau;
             tch::no_grad(|| {
-                let src = self.q_vs.variables();
-                for (name, mut t) in self.target_vs.variables() {
-                    let s = &src[&name];
-                    t.copy_(&(s * tau + &t * (1.0 - tau)));
+                for (t, s) in self
+                    .critics_target
+                    .layers
+                    .iter_mut()
+                    .zip(&self.critics.layers)
+                {
+                    let _ = t.w.lerp_(&s.w, tau);
+                    let _ = t.b.lerp_(&s.b, tau);
                 }
             });
         }
         self.updates += 1;
-        let _ = &self.alpha_vs;
         losses
     }
 
-    /// Every tensor of the learner (networks, targets, log alpha, Adam moments), by name.
+    /// Every tensor of the learners (networks, targets, log alpha, Adam moments), by name.
     pub fn state(&self) -> Vec<(String, Tensor)> {
-        let mut out = Vec::new();
-        for (prefix, vs) in [
-            ("actor", &self.actor_vs),
-            ("q", &self.q_vs),
-            ("target", &self.target_vs),
-            ("alpha", &self.alpha_vs),
-        ] {
-            let mut named: Vec<(String, Tensor)> = vs.variables().into_iter().collect();
-            named.sort_by(|a, b| a.0.cmp(&b.0));
-            out.extend(named.into_iter().map(|(n, t)| (format!("{prefix}.{n}"), t)));
-        }
+        let mut out = self.actors.net.named("actor");
+        out.extend(self.critics.named("critic"));
+        out.extend(self.critics_target.named("target"));
+        out.push(("log_alpha".into(), self.log_alpha.shallow_clone()));
         out.extend(self.actor_opt.state());
-        out.extend(self.q_opt.state());
+        out.extend(self.critic_opt.state());
         if let Some(a) = &self.alpha_opt {
             out.extend(a.state());
         }
@@ -329,62 +419,76 @@ impl Sac {
     }
 
     /// Adam step counts and the update counter.
-    pub fn counters(&self) -> [i64; 4] {
-        [
-            self.actor_opt.t,
-            self.q_opt.t,
-            self.alpha_opt.as_ref().map_or(0, |a| a.t),
-            self.updates as i64,
-        ]
+    pub fn counters(&self) -> Counters {
+        Counters {
+            actor_steps: self.actor_opt.t,
+            critic_steps: self.critic_opt.t,
+            alpha_steps: self.alpha_opt.as_ref().map_or(0, |a| a.t),
+            updates: self.updates,
+        }
     }
 
-    /// Restore what [`Sac::state`] and [`Sac::counters`] saved.
-    pub fn restore(&mut self, saved: &[(String, Tensor)], counters: [i64; 4]) -> Result<()> {
+    /// Restore what [`Agents::state`] and [`Agents::counters`] saved.
+    pub fn restore(&mut self, saved: &[(String, Tensor)], c: Counters) -> Result<()> {
         let map: std::collections::HashMap<&str, &Tensor> =
             saved.iter().map(|(n, t)| (n.as_str(), t)).collect();
-        let state = self.state();
         tch::no_grad(|| {
-            for (name, mut t) in state {
+            for (name, mut t) in self.state() {
                 let src = map
                     .get(name.as_str())
                     .ok_or_else(|| Error::MissingTensor(name.clone()))?;
+                if src.size() != t.size() {
+                    return Err(Error::MissingTensor(format!(
+                        "{name} (shape {:?} in the checkpoint, {:?} in the config)",
+                        src.size(),
+                        t.size()
+                    )));
+                }
                 t.copy_(src);
             }
             Ok::<(), Error>(())
         })?;
-        self.actor_opt.t = counters[0];
-        self.q_opt.t = counters[1];
+        self.actor_opt.t = c.actor_steps;
+        self.critic_opt.t = c.critic_steps;
         if let Some(a) = self.alpha_opt.as_mut() {
-            a.t = counters[2];
+            a.t = c.alpha_steps;
         }
-        self.updates = counters[3] as usize;
+        self.updates = c.updates;
         Ok(())
     }
 
-    /// The deterministic actor as plain weight arrays (fc1, fc2, mean head with tanh).
-    pub fn export_layers(&self) -> Vec<wakesteer_export::LayerSpec> {
+    /// Agent `i`'s deterministic actor as plain weight arrays (`[out][in]` row-major, as
+    /// the blob stores them): fc1, fc2 and the mean head with tanh.
+    pub fn export_layers(&self, i: usize) -> Vec<wakesteer_export::LayerSpec> {
         use wakesteer_export::{Activation, LayerSpec};
         let to_vec = |t: &Tensor| {
             let t = t.contiguous().view([-1]);
-            let n = t.size()[0] as usize;
-            let mut v = vec![0f32; n];
-            t.copy_data(&mut v, n);
+            let len = t.size()[0] as usize;
+            let mut v = vec![0f32; len];
+            t.copy_data(&mut v, len);
             v
         };
-        let layer = |l: &nn::Linear, act: Activation| {
-            let s = l.ws.size();
+        let i = i as i64;
+        let layer = |l: &GroupLinear, cols: Option<i64>, act: Activation| {
+            let (mut w, mut b) = (l.w.select(0, i), l.b.select(0, i).select(0, 0));
+            if let Some(c) = cols {
+                w = w.narrow(1, 0, c);
+                b = b.narrow(0, 0, c);
+            }
+            let s = w.size();
             LayerSpec {
-                inputs: s[1] as usize,
-                outputs: s[0] as usize,
+                inputs: s[0] as usize,
+                outputs: s[1] as usize,
                 activation: act,
-                weights: to_vec(&l.ws),
-                bias: to_vec(l.bs.as_ref().expect("bias")),
+                weights: to_vec(&w.transpose(0, 1)),
+                bias: to_vec(&b),
             }
         };
+        let l = &self.actors.net.layers;
         vec![
-            layer(&self.actor.fc1, Activation::Relu),
-            layer(&self.actor.fc2, Activation::Relu),
-            layer(&self.actor.fc_mean, Activation::Tanh),
+            layer(&l[0], None, Activation::Relu),
+            layer(&l[1], None, Activation::Relu),
+            layer(&l[2], Some(1), Activation::Tanh),
         ]
     }
 }

@@ -64,9 +64,15 @@ fn library_errors_say_what_kind_of_failure_they_are() {
     std::fs::create_dir_all(&dir).unwrap();
     std::fs::write(dir.join("state.toml"), "global_step = 3\n").unwrap();
     let cfg = Config::from_toml("").unwrap();
-    let mut learners = vec![wakesteer_trainer::sac::Sac::new(&cfg.sac, 4).unwrap()];
-    let mut buffers = vec![wakesteer_trainer::replay::ReplayBuffer::new(16, 4)];
-    match wakesteer_trainer::checkpoint::load(&dir, &mut learners, &mut buffers) {
+    let mut learning = wakesteer_trainer::train::Learning {
+        agents: wakesteer_trainer::sac::Agents::new(&cfg.sac, 1, 4, false).unwrap(),
+        buffers: vec![wakesteer_trainer::replay::ReplayBuffer::new(16, 4)],
+        rng: rand::SeedableRng::seed_from_u64(0),
+        global_step: 0,
+        vector_step: 0,
+        multiplier: wakesteer_trainer::lagrangian::Multiplier::new(&cfg.lagrangian),
+    };
+    match wakesteer_trainer::checkpoint::load(&dir, &mut learning) {
         Err(Error::Malformed { path, reason }) => {
             assert_eq!(path, dir.join("state.toml"));
             assert!(reason.contains("rng_seed"), "{reason}");

@@ -3,16 +3,42 @@
 
 mod common;
 
-use common::{metrics_without_throughput, tiny};
+use common::{metrics_without_throughput, tiny, tiny_lagrangian};
 use std::path::PathBuf;
 use wakesteer_trainer::train::train_steps;
 
+/// Training draws from libtorch's global generator: runs in one process must not overlap.
+static TORCH_RNG: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 #[test]
 fn resume_after_a_kill_continues_the_same_run() {
+    let _g = TORCH_RNG.lock().unwrap_or_else(|e| e.into_inner());
+    resumes_bit_for_bit("penalty", tiny);
+}
+
+/// The Lagrangian method's extra state (cost critics, their Adam moments, the buffers'
+/// costs, the multiplier) survives the kill too, and its metrics carry lambda.
+#[test]
+fn a_lagrangian_run_resumes_bit_for_bit_and_logs_lambda() {
+    let _g = TORCH_RNG.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = resumes_bit_for_bit("lagrangian", tiny_lagrangian);
+    let text = std::fs::read_to_string(dir.join("metrics.csv")).unwrap();
+    let header = text.lines().next().unwrap();
+    assert!(header.ends_with(",lambda,cost,cost_q"), "{header}");
+    let last = text.lines().last().unwrap();
+    let lambda: f64 = last.split(',').rev().nth(2).unwrap().parse().unwrap();
+    assert!(lambda > 0.0 && lambda < 0.5, "lambda {lambda} in {last}");
+    let _ = std::fs::remove_dir_all(dir.parent().unwrap());
+}
+
+fn resumes_bit_for_bit(
+    name: &str,
+    make: fn(&std::path::Path) -> wakesteer_trainer::config::Config,
+) -> PathBuf {
     let root: PathBuf =
-        std::env::temp_dir().join(format!("wakesteer-resume-{}", std::process::id()));
+        std::env::temp_dir().join(format!("wakesteer-resume-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&root);
-    let cfg = tiny(&root.join("boxes"));
+    let cfg = make(&root.join("boxes"));
     let (a, b) = (root.join("a"), root.join("b"));
     assert_eq!(
         train_steps(&cfg, "tiny", &a, 30, false)
@@ -43,5 +69,8 @@ fn resume_after_a_kill_continues_the_same_run() {
     assert!(std::fs::metadata(a.join("training.png"))
         .map(|m| m.len() > 1000)
         .unwrap_or(false));
-    let _ = std::fs::remove_dir_all(&root);
+    if name == "penalty" {
+        let _ = std::fs::remove_dir_all(&root);
+    }
+    a
 }

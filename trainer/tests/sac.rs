@@ -1,5 +1,6 @@
-//! SAC learns a tiny continuous-control task; same seed, same losses bit for bit; the
-//! exported actor equals the tch tensors bit for bit and agrees with the runtime within 1e-5.
+//! SAC learns a tiny continuous-control task (alone, and as one of several batched agents,
+//! with and without cost critics); same seed, same losses bit for bit; the exported actor
+//! equals the tch tensors bit for bit and agrees with the runtime within 1e-5.
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -7,7 +8,8 @@ use tch::Tensor;
 use wakesteer_export::runtime::Policy;
 use wakesteer_export::{build_blob, paper_header, ActorSpec, AlignedBytes, PolicySpec, Provenance};
 use wakesteer_trainer::config::SacConfig;
-use wakesteer_trainer::sac::{ReplayBuffer, Sac};
+use wakesteer_trainer::replay::sample_stacked;
+use wakesteer_trainer::sac::{Agents, ReplayBuffer};
 
 /// libtorch's generator is global: tests that seed it must not run at the same time.
 static TORCH_RNG: std::sync::Mutex<()> = std::sync::Mutex::new(());
@@ -22,46 +24,59 @@ fn small_cfg() -> SacConfig {
     }
 }
 
-/// Observation [x, 0, 0, 0, 0, 0] with x uniform in [-1, 1]; reward -(a - 0.6 x)^2; the
-/// optimum is a = 0.6 x. Returns (losses, mean squared error of the deterministic actor).
-fn run(seed: u64, updates: usize) -> (Vec<f64>, f64) {
+/// Observation [x, 0, 0, 0, 0, 0] with x uniform in [-1, 1]; agent i's reward
+/// -(a - g_i x)^2 with g = 0.6, -0.4, 0.2, ...: the optimum is a = g_i x. With
+/// `cost_critics`, a cost a^2 that the multiplier weights by `lambda`, shifting the optimum
+/// toward 0. Returns (losses, mean squared error of each deterministic actor against
+/// g_i x / (1 + lambda') where lambda' is the effective shrink).
+fn run(seed: u64, updates: usize, agents: usize, cost_critics: bool) -> (Vec<f64>, Vec<f64>) {
     tch::set_num_threads(1);
     tch::manual_seed(seed as i64);
+    let gain = |i: usize| [0.6f32, -0.4, 0.2, 0.5][i % 4];
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut sac = Sac::new(&small_cfg(), 6).unwrap();
-    let mut buf = ReplayBuffer::new(10_000, 6);
+    let mut sac = Agents::new(&small_cfg(), agents, 6, cost_critics).unwrap();
+    let mut bufs: Vec<ReplayBuffer> = (0..agents).map(|_| ReplayBuffer::new(10_000, 6)).collect();
     let mut losses = Vec::new();
     let mut x: f32 = rng.gen_range(-1.0..1.0);
     for step in 0..updates + 200 {
         let obs = [x, 0.0, 0.0, 0.0, 0.0, 0.0];
-        let a = if step < 200 {
-            rng.gen_range(-1.0..1.0)
+        let acts: Vec<f32> = if step < 200 {
+            (0..agents).map(|_| rng.gen_range(-1.0..1.0)).collect()
         } else {
-            sac.act(&Tensor::from_slice(&obs).view([1, 6]))[0]
+            let o: Vec<f32> = (0..agents).flat_map(|_| obs).collect();
+            sac.act(&Tensor::from_slice(&o).view([agents as i64, 1, 6]))
         };
-        let r = -(a - 0.6 * x).powi(2);
         let nx: f32 = rng.gen_range(-1.0..1.0);
-        buf.push(&obs, a, r, &[nx, 0.0, 0.0, 0.0, 0.0, 0.0], false);
+        for (i, (b, &a)) in bufs.iter_mut().zip(&acts).enumerate() {
+            let r = -(a - gain(i) * x).powi(2);
+            b.push(&obs, a, r, a * a, &[nx, 0.0, 0.0, 0.0, 0.0, 0.0], false);
+        }
         x = nx;
         if step >= 200 {
-            let b = buf.sample(64, &mut rng);
-            losses.push(sac.update(&b).q_loss);
+            let b = sample_stacked(&bufs, 64, cost_critics, &mut rng);
+            losses.push(sac.update(&b, 1.0).q_loss);
         }
     }
     let xs: Vec<f32> = (0..200).map(|k| -1.0 + 2.0 * k as f32 / 199.0).collect();
-    let obs: Vec<f32> = xs
-        .iter()
-        .flat_map(|&x| [x, 0.0, 0.0, 0.0, 0.0, 0.0])
+    let obs: Vec<f32> = (0..agents)
+        .flat_map(|_| xs.iter().flat_map(|&x| [x, 0.0, 0.0, 0.0, 0.0, 0.0]))
         .collect();
-    let det = tch::no_grad(|| sac.actor.sample(&Tensor::from_slice(&obs).view([200, 6])).2);
-    let mut a = vec![0f32; 200];
-    det.view([-1]).copy_data(&mut a, 200);
-    let mse = xs
-        .iter()
-        .zip(&a)
-        .map(|(x, a)| ((a - 0.6 * x) as f64).powi(2))
-        .sum::<f64>()
-        / 200.0;
+    let det = tch::no_grad(|| {
+        sac.actors
+            .sample(&Tensor::from_slice(&obs).view([agents as i64, 200, 6]))
+            .2
+    });
+    let mut a = vec![0f32; 200 * agents];
+    det.contiguous().view([-1]).copy_data(&mut a, 200 * agents);
+    let mse = (0..agents)
+        .map(|i| {
+            xs.iter()
+                .zip(&a[i * 200..(i + 1) * 200])
+                .map(|(x, a)| ((a - gain(i) * x) as f64).powi(2))
+                .sum::<f64>()
+                / 200.0
+        })
+        .collect();
     (losses, mse)
 }
 
@@ -69,14 +84,14 @@ fn run(seed: u64, updates: usize) -> (Vec<f64>, f64) {
 fn sac_learns_a_tiny_task_and_is_deterministic() {
     let _g = TORCH_RNG.lock().unwrap_or_else(|e| e.into_inner());
     let t0 = std::time::Instant::now();
-    let (l1, mse) = run(3, 1500);
+    let (l1, mse) = run(3, 1500, 1, false);
     // A uniform random policy scores about 0.45; threshold 0.02.
-    assert!(mse < 0.02, "deterministic actor MSE {mse}");
+    assert!(mse[0] < 0.02, "deterministic actor MSE {mse:?}");
     eprintln!(
-        "tiny task: MSE {mse:.4} after 1500 updates in {:.1} s",
+        "tiny task: MSE {mse:?} after 1500 updates in {:.1} s",
         t0.elapsed().as_secs_f64()
     );
-    let (l2, _) = run(3, 1500);
+    let (l2, _) = run(3, 1500, 1, false);
     let first_diff = l1
         .iter()
         .zip(&l2)
@@ -85,18 +100,41 @@ fn sac_learns_a_tiny_task_and_is_deterministic() {
     assert_eq!(l1.len(), l2.len());
 }
 
+/// Three agents with different optima, batched into one update: each learns its own (the
+/// stacked tensors keep the learners independent).
+#[test]
+fn batched_agents_learn_their_own_tasks() {
+    let _g = TORCH_RNG.lock().unwrap_or_else(|e| e.into_inner());
+    let (_, mse) = run(5, 1500, 3, false);
+    assert!(mse.iter().all(|m| *m < 0.02), "per-agent MSE {mse:?}");
+}
+
+/// With a cost a^2 weighted by lambda = 1, the SAC-Lagrangian actor minimises
+/// (a - g x)^2 + a^2 in the long run: its action shrinks toward g x / 2, away from g x.
+#[test]
+fn cost_critics_pull_the_actor_toward_lower_cost() {
+    let _g = TORCH_RNG.lock().unwrap_or_else(|e| e.into_inner());
+    let (_, free) = run(5, 1500, 1, false);
+    let (_, costly) = run(5, 1500, 1, true);
+    assert!(
+        costly[0] > 5.0 * free[0] && costly[0] > 0.005,
+        "the cost did not move the actor: MSE against g x {costly:?} vs free {free:?}"
+    );
+}
+
 #[test]
 fn exported_actor_matches_tch_and_the_runtime() {
     let _g = TORCH_RNG.lock().unwrap_or_else(|e| e.into_inner());
     tch::set_num_threads(1);
     tch::manual_seed(7);
-    let sac = Sac::new(&SacConfig::default(), 6).unwrap();
-    let layers = sac.export_layers();
-    // Bit-for-bit copy of the tensors.
+    let sac = Agents::new(&SacConfig::default(), 2, 6, false).unwrap();
+    let layers = sac.export_layers(1);
+    // Bit-for-bit copy of the tensors: agent 1's first layer, stored [in, out], as [out, in].
     let mut fc1 = vec![0f32; 256 * 6];
-    sac.actor
-        .fc1
-        .ws
+    sac.actors.net.layers[0]
+        .w
+        .select(0, 1)
+        .transpose(0, 1)
         .contiguous()
         .view([-1])
         .copy_data(&mut fc1, 256 * 6);
@@ -130,13 +168,17 @@ fn exported_actor_matches_tch_and_the_runtime() {
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     let n = 10_000;
     let obs: Vec<f32> = (0..n * 6).map(|_| rng.gen_range(-1.0f32..1.0)).collect();
+    let obs2: Vec<f32> = obs.iter().chain(&obs).copied().collect();
     let det = tch::no_grad(|| {
-        sac.actor
-            .sample(&Tensor::from_slice(&obs).view([n as i64, 6]))
+        sac.actors
+            .sample(&Tensor::from_slice(&obs2).view([2, n as i64, 6]))
             .2
     });
     let mut want = vec![0f32; n];
-    det.view([-1]).copy_data(&mut want, n);
+    det.select(0, 1)
+        .contiguous()
+        .view([-1])
+        .copy_data(&mut want, n);
     let worst = (0..n)
         .map(|k| (actor.forward(&obs[k * 6..k * 6 + 6]) - want[k]).abs())
         .fold(0.0f32, f32::max);
@@ -152,25 +194,31 @@ fn initialisation_and_entropy_start_are_cleanrls() {
     let _g = TORCH_RNG.lock().unwrap_or_else(|e| e.into_inner());
     tch::manual_seed(11);
     let cfg = SacConfig::default();
-    let sac = Sac::new(&cfg, 6).unwrap();
-    assert_eq!(sac.alpha(), 1.0);
+    let sac = Agents::new(&cfg, 3, 6, true).unwrap();
+    assert_eq!(sac.alpha(2), 1.0);
     let mut seen = 0;
     for (name, t) in sac.state() {
         let dims = t.size();
-        let network = ["actor.", "q.", "target."]
+        let network = ["actor.", "critic.", "target."]
             .iter()
             .any(|p| name.starts_with(p));
-        if !(network && name.ends_with("weight") && dims.len() == 2) {
+        // Stacked weights [G, in, out] and biases [G, 1, out]; fan-in is the weight's `in`.
+        if !(network && dims.len() == 3) {
             continue;
         }
-        let fan_in = dims[1] as f64;
+        let fan_in = if name.ends_with(".w") {
+            dims[1]
+        } else {
+            let w = name.trim_end_matches(".b").to_string() + ".w";
+            sac.state().iter().find(|(n, _)| *n == w).unwrap().1.size()[1]
+        } as f64;
         let bound = 1.0 / fan_in.sqrt();
         let max = t.abs().max().double_value(&[]);
         assert!(
             max <= bound + 1e-7,
             "{name}: max |w| {max} > 1/sqrt({fan_in})"
         );
-        if dims[0] * dims[1] >= 256 {
+        if dims[1] * dims[2] >= 256 {
             assert!(
                 max > 0.9 * bound,
                 "{name}: max |w| {max} far below the bound {bound}"
@@ -178,10 +226,10 @@ fn initialisation_and_entropy_start_are_cleanrls() {
         }
         seen += 1;
     }
-    assert!(seen >= 10, "only {seen} weight tensors checked");
+    assert!(seen >= 18, "only {seen} weight and bias tensors checked");
     let fixed = SacConfig {
         autotune: false,
         ..SacConfig::default()
     };
-    assert!((Sac::new(&fixed, 6).unwrap().alpha() - 0.2).abs() < 1e-7);
+    assert!((Agents::new(&fixed, 1, 6, false).unwrap().alpha(0) - 0.2).abs() < 1e-7);
 }

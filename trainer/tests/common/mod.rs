@@ -25,12 +25,33 @@ pub fn tiny(cache: &Path) -> Config {
     c
 }
 
-/// The metrics file without its last (wall-clock throughput) column.
+/// The tiny config trained by the Lagrangian method (with the yaw-activity term).
+#[allow(dead_code)] // not every test file that shares this module uses it
+pub fn tiny_lagrangian(cache: &Path) -> Config {
+    let mut c = tiny(cache);
+    c.train.constraint = wakesteer_trainer::config::ConstraintMethod::Lagrangian;
+    c.train.yaw_travel_cost = 0.01;
+    // Lambda starts at 0.5 and moves from the first step on (the tiny farm's Delta stays
+    // near 0, under the target: it decays), so a short run exercises its state.
+    c.lagrangian.warmup_steps = 1;
+    c.lagrangian.lambda_init = 0.5;
+    c
+}
+
+/// The metrics file without its wall-clock throughput column (`env_steps_per_s`).
 #[allow(dead_code)] // not every test file that shares this module uses it
 pub fn metrics_without_throughput(dir: &Path) -> Vec<String> {
-    std::fs::read_to_string(dir.join("metrics.csv"))
-        .unwrap()
-        .lines()
-        .map(|l| l.rsplit_once(',').map_or(l, |(a, _)| a).to_string())
+    let text = std::fs::read_to_string(dir.join("metrics.csv")).unwrap();
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let skip = header.iter().position(|c| *c == "env_steps_per_s").unwrap();
+    text.lines()
+        .map(|l| {
+            l.split(',')
+                .enumerate()
+                .filter(|(i, _)| *i != skip)
+                .map(|(_, v)| v)
+                .collect::<Vec<_>>()
+                .join(",")
+        })
         .collect()
 }

@@ -241,7 +241,8 @@ pub struct TrainConfig {
     pub total_steps: usize,
     /// Seed.
     pub seed: u64,
-    /// Intra-op threads of libtorch.
+    /// Intra-op threads of libtorch (the batched updates' matrix products). A speed setting
+    /// only: 1 and 2 give the same bits (`trainer/tests/sac.rs`).
     pub torch_threads: i32,
     /// Worker threads for stepping the environments and for the agents' updates (one
     /// learner per thread at a time). The result does not depend on it: environments are
@@ -323,7 +324,7 @@ impl Default for TrainConfig {
         TrainConfig {
             total_steps: 150_000,
             seed: 1,
-            torch_threads: 1,
+            torch_threads: 2,
             threads: 2,
             updates_per_step: 1,
             checkpoint_every_episodes: 1,

@@ -30,12 +30,13 @@ pub use crate::metrics::plot_metrics;
 
 pub use crate::episodes::{box_spec, pool_box, Episodes};
 
-/// The blob's provenance hash of a config: FNV-1a of its TOML with the worker-thread count
-/// left out (a speed setting that does not change the result), so a run's blob does not
-/// depend on how many threads trained it.
+/// The blob's provenance hash of a config: FNV-1a of its TOML with the thread counts left
+/// out (speed settings that do not change the result, `trainer/tests/threads.rs` and
+/// `sac.rs`), so a run's blob does not depend on how many threads trained it.
 pub fn config_hash(cfg: &Config) -> u64 {
     let mut c = cfg.clone();
     c.train.threads = 0;
+    c.train.torch_threads = 1;
     wakesteer_export::fnv1a64(toml::to_string(&c).unwrap_or_default().as_bytes())
 }
 

@@ -233,3 +233,36 @@ fn initialisation_and_entropy_start_are_cleanrls() {
     };
     assert!((Agents::new(&fixed, 1, 6, false).unwrap().alpha(0) - 0.2).abs() < 1e-7);
 }
+
+/// libtorch's intra-op thread count is a speed setting only: at the paper's sizes (where
+/// its kernels do split work across threads) one and two threads give the same weights bit
+/// for bit after a few updates of three agents with cost critics.
+#[test]
+fn libtorch_threads_do_not_change_the_update() {
+    let _g = TORCH_RNG.lock().unwrap_or_else(|e| e.into_inner());
+    let run = |threads: i32| -> Vec<u32> {
+        tch::set_num_threads(threads);
+        tch::manual_seed(1);
+        let mut a = Agents::new(&SacConfig::default(), 3, 6, true).unwrap();
+        let o = (tch::Kind::Float, tch::Device::Cpu);
+        let b = wakesteer_trainer::replay::Batch {
+            obs: Tensor::rand([3, 256, 6], o),
+            actions: Tensor::rand([3, 256, 1], o) * 2.0 - 1.0,
+            rewards: Tensor::rand([3, 256, 1], o),
+            costs: Some(Tensor::rand([3, 256, 1], o)),
+            next_obs: Tensor::rand([3, 256, 6], o),
+            dones: Tensor::zeros([3, 256, 1], o),
+        };
+        for _ in 0..6 {
+            a.update(&b, 0.3);
+        }
+        (0..3)
+            .flat_map(|i| a.export_layers(i))
+            .flat_map(|l| l.weights.into_iter().chain(l.bias).map(f32::to_bits))
+            .collect()
+    };
+    let (one, two) = (run(1), run(2));
+    tch::set_num_threads(1);
+    let differ = one.iter().zip(&two).filter(|(a, b)| a != b).count();
+    assert_eq!(differ, 0, "{differ} of {} weights differ", one.len());
+}

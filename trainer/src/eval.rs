@@ -6,6 +6,11 @@
 //! reported twice, side by side: from the surrogate (what the reward used in the paper) and
 //! from the 10-minute sliding-window rainflow DEL of the load model (the paper's Fig. 4a
 //! estimator, which a user can check against the loads themselves).
+//!
+//! The yaw activity of every turbine of both farms (travel, reversals, duty; [`activity`])
+//! is measured on the same analysis region and written beside the DEL figures: a table in
+//! `summary.md` with the acceptance limits, and `[yaw]` in `summary.toml`, the
+//! machine-readable summary that `trainer reproduce` reads.
 
 use crate::config::{Config, DelEstimator};
 use crate::env::{farm_config, DelPair, FarmEnv};
@@ -18,6 +23,9 @@ use wakesteer_export::AlignedBytes;
 use wakesteer_sim::loads::surrogate::DelSurrogate;
 use wakesteer_sim::plot::{histogram_png, line_panels_png, HistPanel, LinePanel};
 use wakesteer_sim::{FarmModels, TurbulenceBox};
+
+pub mod activity;
+pub use activity::{yaw_activity, TurbineActivity, YawActivity, YawSummary};
 
 /// One estimator's DEL figures over the analysis region.
 #[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
@@ -57,6 +65,33 @@ pub struct EvalSummary {
     pub analysis_steps: usize,
     /// Steps at which some controller did not report `ok`.
     pub non_ok_steps: usize,
+    /// Yaw activity per turbine, agents and baseline, with the acceptance limits (empty in
+    /// a summary written before it was recorded).
+    #[serde(default)]
+    pub yaw: YawSummary,
+}
+
+/// The folder `trainer eval` writes into, inside the run folder: `eval-box<seed>` for a
+/// generated box, `eval-<file stem>` for a box file (characters other than letters, digits,
+/// `-`, `_` and `.` become `_`).
+pub fn eval_dir_name(box_file: Option<&Path>, box_seed: u64) -> String {
+    match box_file.and_then(|p| p.file_stem()) {
+        Some(stem) => {
+            let s: String = stem
+                .to_string_lossy()
+                .chars()
+                .map(|c| {
+                    if c.is_ascii_alphanumeric() || "-_.".contains(c) {
+                        c
+                    } else {
+                        '_'
+                    }
+                })
+                .collect();
+            format!("eval-{s}")
+        }
+        None => format!("eval-box{box_seed}"),
+    }
 }
 
 fn status_name(s: Status) -> &'static str {
@@ -185,6 +220,18 @@ pub fn evaluate(
     let mut series = Vec::new();
     let mut kept: Vec<(f64, DelPair, DelPair)> = Vec::new();
     let mut non_ok_steps = 0;
+    // Actual yaw of every turbine of both farms, from the position before the first step.
+    let yaw_now = |f: &wakesteer_sim::Farm| -> Vec<f64> {
+        f.turbines().iter().map(|x| x.actuator.yaw_deg).collect()
+    };
+    let mut yaw_agents: Vec<Vec<f64>> = yaw_now(env.agents_farm())
+        .into_iter()
+        .map(|y| vec![y])
+        .collect();
+    let mut yaw_base: Vec<Vec<f64>> = yaw_now(env.baseline_farm())
+        .into_iter()
+        .map(|y| vec![y])
+        .collect();
     for k in 0..steps {
         let (ws, wd) = FarmEnv::global_wind(env.agents_farm());
         let mut statuses = Vec::with_capacity(n);
@@ -254,6 +301,10 @@ pub fn evaluate(
                 .map(|x| x.actuator.yaw_deg)
                 .collect::<Vec<_>>(),
         ));
+        for i in 0..n {
+            yaw_agents[i].push(turbines[i].actuator.yaw_deg);
+            yaw_base[i].push(base[i].actuator.yaw_deg);
+        }
         if t >= analysis_from_s {
             pa += r.power_agent_kw;
             pb += r.power_baseline_kw;
@@ -272,6 +323,17 @@ pub fn evaluate(
     let rf = summarise(&analysis.iter().map(|k| &k.2).collect::<Vec<_>>(), dm);
     del_figures(out, &kept, analysis_from_s, dm, &sur, &rf)?;
     let kf = analysis.len().max(1) as f64;
+    // Yaw series k + 1 is the position after step k: the analysis region's series starts at
+    // the position before its first step.
+    let first = kept.len() - analysis.len();
+    let region =
+        |v: &[Vec<f64>]| -> Vec<Vec<f64>> { v.iter().map(|y| y[first..].to_vec()).collect() };
+    let yaw = YawSummary::from_series(
+        &region(&yaw_agents),
+        &region(&yaw_base),
+        e.control_interval_s,
+        e.yaw_rate_deg_s,
+    );
     let used = match e.del_estimator {
         DelEstimator::Surrogate => &sur,
         DelEstimator::Rainflow => &rf,
@@ -287,6 +349,7 @@ pub fn evaluate(
         spin_up_s,
         analysis_steps: analysis.len(),
         non_ok_steps,
+        yaw,
     };
     let toml = toml::to_string(&summary)?;
     std::fs::write(out.join("summary.toml"), toml).at(&out.join("summary.toml"))?;
@@ -471,6 +534,29 @@ impl EvalSummary {
             100.0 * r.within_limit,
             100.0 * s.within_limit
         ));
+        let yaw = self.yaw.markdown();
+        if !yaw.is_empty() {
+            t.push('\n');
+            t.push_str(&yaw);
+        }
         t
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_eval_folder_is_named_after_the_box() {
+        assert_eq!(eval_dir_name(None, 1000), "eval-box1000");
+        assert_eq!(
+            eval_dir_name(Some(Path::new("boxes/ws10_ti5 seed7.bin")), 1000),
+            "eval-ws10_ti5_seed7"
+        );
+        assert_eq!(
+            eval_dir_name(Some(Path::new("/data/mybox")), 3),
+            "eval-mybox"
+        );
     }
 }

@@ -179,6 +179,10 @@ struct ReproduceArgs {
     /// training runs; the full study runs it after the last run).
     #[arg(long)]
     with_static: bool,
+    /// Ablation table instead of a study: finished run folders (or study folders, for all
+    /// their runs), comma-separated; writes <out>/ablation.md and <out>/ablation.csv.
+    #[arg(long)]
+    ablation: Option<String>,
 }
 
 /// Draw a run's training curves (metrics.csv -> training.png).
@@ -373,8 +377,24 @@ impl ReproduceArgs {
             task,
             no_static,
             with_static,
+            ablation,
         } = self;
         use wakesteer_trainer::reproduce;
+        if let Some(list) = ablation {
+            let dirs: Vec<PathBuf> = list
+                .split(',')
+                .map(str::trim)
+                .filter(|d| !d.is_empty())
+                .map(PathBuf::from)
+                .collect();
+            let p = reproduce::write_ablation(&dirs, &out)?;
+            println!(
+                "wrote {} and {}",
+                p.display(),
+                out.join("ablation.csv").display()
+            );
+            return Ok(());
+        }
         if let Some(name) = task {
             let o = reproduce::run_task(&out, &name, threads, None)?;
             println!("{name}: {o:?}");
@@ -543,6 +563,7 @@ impl EvalArgs {
         } = self;
         let run = resolve_run(run)?;
         let (cfg, _) = Config::load(&run.join("config.toml"))?;
+        let out = run.join(eval::eval_dir_name(box_file.as_deref(), box_seed));
         let (turb, seed_used) = match box_file {
             Some(p) => (wakesteer_sim::TurbulenceBox::open(&p, true)?.shared(), None),
             None => {
@@ -550,7 +571,6 @@ impl EvalArgs {
                 (train::pool_box(&cfg, box_seed)?, Some(box_seed))
             }
         };
-        let out = run.join(format!("eval-box{box_seed}"));
         let s = eval::evaluate(
             &cfg,
             &run.join("policy.bin"),
@@ -563,8 +583,9 @@ impl EvalArgs {
         std::fs::write(out.join("summary.md"), &table)?;
         print!("{table}");
         println!(
-            "\nwrote {}, {}, {}, {} and {}",
+            "\nwrote {}, {}, {}, {}, {} and {}",
             out.join("summary.md").display(),
+            out.join("summary.toml").display(),
             out.join("timeseries.csv").display(),
             out.join("eval.png").display(),
             out.join("del_timeseries.png").display(),

@@ -1,14 +1,15 @@
 //! `trainer eval` on a small box with a synthetic policy: both DEL estimators are reported,
 //! the time series' status columns are the controllers' real statuses (warming up while the
-//! sliding windows fill, then ok), the figures are written, and a training-pool box seed is
-//! refused.
+//! sliding windows fill, then ok), the figures are written, the yaw activity of both farms
+//! agrees with the yaw in the time series and reaches `summary.toml` and `summary.md`, and a
+//! training-pool box seed is refused.
 
 use std::sync::Arc;
 use wakesteer_export::{build_blob, synthetic, PolicySpec, Provenance};
 use wakesteer_sim::pool::BoxSpec;
 use wakesteer_trainer::config::Config;
 use wakesteer_trainer::env::header_for;
-use wakesteer_trainer::eval::{check_unseen_box, evaluate};
+use wakesteer_trainer::eval::{check_unseen_box, evaluate, yaw_activity, EvalSummary};
 
 #[test]
 fn eval_reports_both_estimators_and_the_real_controller_status() {
@@ -65,6 +66,70 @@ fn eval_reports_both_estimators_and_the_real_controller_status() {
     }
     let md = s.markdown(&out, Some(1000), 400.0, 200.0, &cfg);
     assert!(md.contains("rainflow (load model)") && md.contains("within Delta_max"));
+
+    // Yaw activity: one entry per turbine; the greedy baseline holds zero offset.
+    let y = &s.yaw;
+    assert_eq!(y.turbines.len(), 3);
+    assert!(
+        (y.hours - 21.0 * 10.0 / 3600.0).abs() < 1e-12,
+        "{}",
+        y.hours
+    );
+    assert!((y.max_travel_deg_per_h, y.max_reversals_per_h) == (90.0, 12.0));
+    for t in &y.turbines {
+        assert_eq!(t.baseline, Default::default(), "the baseline does not yaw");
+        // The drive moves at its rate when it moves: duty is travel over rate x time (up to
+        // sub-threshold steps), and travel can never exceed the rate.
+        let a = &t.agents;
+        assert!(a.travel_deg_per_h <= cfg.env.yaw_rate_deg_s * 3600.0 + 1e-9);
+        let duty = a.travel_deg_per_h / (cfg.env.yaw_rate_deg_s * 3600.0);
+        assert!((a.duty - duty).abs() < 1e-3, "{a:?}");
+        assert_eq!(t.agents_within_limits, a.within_limits());
+    }
+    assert!(
+        y.turbines.iter().any(|t| t.agents.travel_deg_per_h > 0.0),
+        "a random policy yaws: {y:?}"
+    );
+    // The same travel and reversals from the time series' yaw (printed to 0.001 deg),
+    // starting from the sample before the analysis region (t = 190 s).
+    let ts = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
+    let mut rows = ts.lines();
+    let head: Vec<&str> = rows.next().unwrap().split(',').collect();
+    let rows: Vec<Vec<f64>> = rows
+        .map(|l| {
+            l.split(',')
+                .map(|v| v.parse().unwrap_or(f64::NAN))
+                .collect()
+        })
+        .collect();
+    for (i, t) in y.turbines.iter().enumerate() {
+        let c = head
+            .iter()
+            .position(|h| *h == format!("yaw_deg_{i}"))
+            .unwrap();
+        let yaw: Vec<f64> = rows
+            .iter()
+            .filter(|r| r[0] >= 190.0)
+            .map(|r| r[c])
+            .collect();
+        assert_eq!(yaw.len(), 22);
+        let a = yaw_activity(&yaw, 10.0, cfg.env.yaw_rate_deg_s);
+        // 21 rounding errors of at most 0.001 deg over 0.0583 h.
+        assert!(
+            (a.travel_deg_per_h - t.agents.travel_deg_per_h).abs() < 0.4,
+            "turbine {i}: {a:?} against {:?}",
+            t.agents
+        );
+    }
+    let toml_text = std::fs::read_to_string(out.join("summary.toml")).unwrap();
+    assert!(toml_text.contains("[yaw]") && toml_text.contains("travel_deg_per_h"));
+    let back: EvalSummary = toml::from_str(&toml_text).unwrap();
+    assert_eq!(&back.yaw, y);
+    assert!(md.contains("Yaw activity over the analysis region") && md.contains("| 2 |"));
+    // A summary written before yaw activity was recorded still reads (empty activity).
+    let old = toml_text[..toml_text.find("[yaw]").unwrap()].to_string();
+    let back: EvalSummary = toml::from_str(&old).unwrap();
+    assert!(back.yaw.turbines.is_empty());
     // Box seeds 1..=60 are the paper config's training pool.
     assert!(matches!(
         check_unseen_box(&cfg, 60),

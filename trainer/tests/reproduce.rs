@@ -1,7 +1,10 @@
 //! `trainer reproduce` end to end on a tiny config: every run trained in child processes and
 //! evaluated, a second invocation skips them all, a study interrupted mid-run and restarted
 //! ends with the same results as an uninterrupted one, the report regenerates from run
-//! folders copied elsewhere, and the Slurm script names every run.
+//! folders copied elsewhere, the report's yaw activity per turbine comes from the
+//! evaluations' summaries, the Lagrange section plots a multiplier when `metrics.csv` has
+//! one, `--ablation` tabulates run folders with their method labels, and the Slurm script
+//! names every run.
 
 mod common;
 
@@ -29,10 +32,20 @@ fn study(cfg_path: &Path) -> Study {
 
 /// runs.csv without the wall-time column.
 fn results(out: &Path) -> Vec<String> {
-    std::fs::read_to_string(out.join("runs.csv"))
-        .unwrap()
+    let text = std::fs::read_to_string(out.join("runs.csv")).unwrap();
+    let wall = text
         .lines()
-        .map(|l| l.rsplit_once(',').map_or(l, |(a, _)| a).to_string())
+        .next()
+        .unwrap()
+        .split(',')
+        .position(|c| c == "train_wall_s")
+        .unwrap();
+    text.lines()
+        .map(|l| {
+            let mut v: Vec<&str> = l.split(',').collect();
+            v.remove(wall);
+            v.join(",")
+        })
         .collect()
 }
 
@@ -152,6 +165,145 @@ fn study_runs_skips_resumes_and_reports() {
     let tc = std::fs::read_to_string(rc).unwrap();
     let body = |t: &str| t.lines().skip(3).collect::<Vec<_>>().join("\n");
     assert_eq!(body(&text), body(&tc));
+
+    // Yaw activity per turbine, from the evaluations' own summaries.
+    assert!(text.contains("## Yaw activity per turbine"), "{text}");
+    let s11: wakesteer_trainer::eval::EvalSummary = toml::from_str(
+        &std::fs::read_to_string(a.join("runs/dmax-20_seed-1/eval-box1000/summary.toml")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(s11.yaw.turbines.len(), 3);
+    let t0 = &s11.yaw.turbines[0];
+    let row = format!(
+        "| dmax-20_seed-1{} | 0 | ",
+        if text.contains("| dmax-20_seed-1 (R) |") {
+            " (R)"
+        } else {
+            ""
+        }
+    );
+    let line = text
+        .lines()
+        .find(|l| l.starts_with(&row))
+        .unwrap_or_else(|| panic!("no {row} in {text}"));
+    // Agents / baseline (the baseline holds zero offset); a value over its limit is bold.
+    let cell = |v: f64, lim: f64| {
+        if v > lim {
+            format!("**{v:.1}**")
+        } else {
+            format!("{v:.1}")
+        }
+    };
+    let a0 = &t0.agents;
+    assert!(
+        line.contains(&format!("{} / 0.0 deg/h", cell(a0.travel_deg_per_h, 90.0)))
+            && line.contains(&format!("{} / 0.0 /h", cell(a0.reversals_per_h, 12.0)))
+            && line.contains(&format!("{:.1} / 0.0 %", 100.0 * a0.duty))
+            && line.ends_with(if t0.agents_within_limits {
+                "| yes |"
+            } else {
+                "| **no** |"
+            }),
+        "{line} against {t0:?}"
+    );
+    assert!(text.contains("evaluated runs keep every turbine within both limits"));
+    let runs_csv = std::fs::read_to_string(a.join("runs.csv")).unwrap();
+    assert!(runs_csv.starts_with(reproduce::render::RUNS_CSV_HEADER));
+    // Penalty runs: no multiplier.
+    assert!(text.contains("## Lagrange multiplier") && text.contains("used the paper's penalty"));
+    assert!(!a.join("figures/lambda_dmax-20.png").exists());
+
+    // A copy whose Delta_max 20 runs logged a multiplier (the columns a Lagrangian run adds).
+    let d = root.join("lagrange");
+    copy_dir(&a, &d);
+    for seed in [1, 2] {
+        let m = d.join(format!("runs/dmax-20_seed-{seed}/metrics.csv"));
+        let old = std::fs::read_to_string(&m).unwrap();
+        let mut lines = old.lines();
+        let mut new = format!("{},lambda,cost,cost_q\n", lines.next().unwrap());
+        for (k, l) in lines.enumerate() {
+            new.push_str(&format!(
+                "{l},{},{},{}\n",
+                0.1 * (k + 1) as f64 * seed as f64,
+                2.0,
+                1.5
+            ));
+        }
+        std::fs::write(&m, new).unwrap();
+    }
+    let rd = std::fs::read_to_string(
+        write_report(&d, &static_reference(&d, 1, false).unwrap()).unwrap(),
+    )
+    .unwrap();
+    assert!(
+        d.join("figures/lambda_dmax-20.png")
+            .metadata()
+            .unwrap()
+            .len()
+            > 1000
+    );
+    assert!(!d.join("figures/lambda_dmax-none.png").exists());
+    let n_rows = std::fs::read_to_string(d.join("runs/dmax-20_seed-2/metrics.csv"))
+        .unwrap()
+        .lines()
+        .count()
+        - 1;
+    assert!(
+        rd.contains(&format!(
+            "| dmax-20_seed-2 | {:.4} | 2.0000 | 1.5000 |",
+            0.2 * n_rows as f64
+        )),
+        "{rd}"
+    );
+    assert!(
+        rd.contains("| dmax-none_seed-1 | - (penalty run) |"),
+        "{rd}"
+    );
+    assert!(rd.contains("![lambda Delta_max 20](figures/lambda_dmax-20.png)"));
+
+    // The ablation table: a run folder (its config marked Lagrangian with a yaw cost, keys
+    // this build's config parser does not know) and a whole study folder.
+    let cfg_p = d.join("runs/dmax-20_seed-1/config.toml");
+    let ctext = std::fs::read_to_string(&cfg_p).unwrap();
+    let ctext = ctext.replacen(
+        "[train]\n",
+        "[train]\nconstraint = \"lagrangian\"\nyaw_travel_cost = 0.05\n",
+        1,
+    );
+    std::fs::write(&cfg_p, ctext).unwrap();
+    let ab = root.join("ablation");
+    let p = reproduce::write_ablation(&[d.join("runs/dmax-20_seed-1"), a.clone()], &ab).unwrap();
+    let md = std::fs::read_to_string(p).unwrap();
+    let table: Vec<&str> = md.lines().filter(|l| l.starts_with("| dmax-")).collect();
+    assert_eq!(table.len(), 5, "one run plus the study's four: {md}");
+    assert!(
+        table[0].starts_with("| dmax-20_seed-1 | lagrangian, yaw travel cost 0.05 | 20 | 1 |"),
+        "{md}"
+    );
+    assert!(
+        table[1].starts_with("| dmax-20_seed-1 | penalty (paper) | 20 | 1 |"),
+        "{md}"
+    );
+    assert!(
+        table[0].contains(&format!("{:.4} |", 0.1 * n_rows as f64)),
+        "final lambda: {md}"
+    );
+    assert!(table[0].contains(&format!("{:+.2} %", 100.0 * s11.power_gain)));
+    let (tmax, rmax) = s11.yaw.agents_max().unwrap();
+    assert!(
+        table[1].contains(&format!("{tmax:.1} deg/h"))
+            && table[1].contains(&format!("{rmax:.1} /h")),
+        "{md}"
+    );
+    // learned / best static from the study's static_yaw.csv.
+    let ratio = reproduce::render::of_static(s11.power_gain, &pts, Some(20.0));
+    assert!(
+        ratio != "-" && table[1].contains(&format!("| {ratio} |")),
+        "{ratio}: {md}"
+    );
+    let csv = std::fs::read_to_string(ab.join("ablation.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 6);
+    assert!(reproduce::write_ablation(&[root.join("boxes")], &ab).is_err());
 
     // The Slurm script: one array task per run, the same task command.
     let script = reproduce::slurm_script(&a, "/opt/wakesteer/trainer", 2).unwrap();

@@ -1,0 +1,41 @@
+//! `trainer reproduce`: the paper's study as one resumable command. One training run per
+//! (Delta_max, seed) under `<out>/runs/<name>/`, each evaluated through `runtime-nostd` on the
+//! same unseen box, the static-yaw upper reference on that box, and `<out>/report.md` with
+//! the figures, all regenerated from the run folders by `--report-only`.
+//!
+//! Layout of `<out>`: `study.toml` (the plan: base config text, Delta_max values, seeds,
+//! scale, evaluation protocol), `runs/<name>/` (a `trainer train` folder plus `trained.toml`
+//! and `eval-box<seed>/`), `static_yaw.csv`, `report.md`, `runs.csv`, `figures/`, and
+//! `policies/<delta>.bin` (the representative blobs).
+//!
+//! Each run is one child process (`trainer reproduce --out <out> --task <name>`): libtorch's
+//! generator is global to a process and every run reseeds it per vector step, so runs in
+//! one process could not run side by side and stay reproducible. The same task command is
+//! what a Slurm array task runs (`--slurm`). A finished task is skipped; a killed one
+//! resumes from its last checkpoint (one episode at most is recomputed, bit for bit).
+//!
+//! The parts, by job: [`plan`] (the study's plan and run configs), [`orchestrate`] (tasks,
+//! child processes, the lock, the static-yaw reference), [`results`] (the report as a value,
+//! read from the run folders), [`render`] (the report's Markdown and `runs.csv`),
+//! [`figures`] (its PNGs), [`findings`] (the paper's findings checked), [`ablation`] (one row per run folder, `--ablation`) and
+//! [`slurm`] (the job-array script).
+
+pub mod ablation;
+pub mod figures;
+pub mod findings;
+pub mod orchestrate;
+pub mod plan;
+pub mod render;
+pub mod results;
+pub mod slurm;
+
+pub use crate::eval::{TurbineActivity, YawActivity, YawSummary};
+pub use ablation::{ablation_rows, write_ablation, AblationRow};
+pub use orchestrate::{
+    prepare_boxes, run_all, run_finished, run_task, static_reference, StudyLock, TaskOutcome,
+    Trained,
+};
+pub use plan::{delta_label, parse_delta_max_list, parse_seeds, RunSpec, Study};
+pub use render::write_report;
+pub use results::{gather, representative, LambdaTrace, Report, RunResult};
+pub use slurm::slurm_script;

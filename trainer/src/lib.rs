@@ -22,6 +22,8 @@ pub mod bench;
 #[cfg(feature = "torch")]
 pub mod checkpoint;
 #[cfg(feature = "torch")]
+pub mod gemm_rate;
+#[cfg(feature = "torch")]
 pub mod replay;
 #[cfg(feature = "torch")]
 pub mod reproduce;

@@ -1,12 +1,19 @@
-//! `trainer bench`: training throughput (with SAC updates) and the environment's cost per
-//! step for each DEL estimator, measured in one run so the ratios compare like with like.
+//! `trainer bench`: where a training run's time goes, measured in one run so that every
+//! ratio compares like with like: training throughput with updates and its split by phase
+//! (acting, stepping, storing, sampling, updating), the agents' update against the FLOPs it
+//! must do and the GEMM rate of this machine now (`gemm_rate.rs`), a CleanRL-style PyTorch
+//! update of the same networks (child process), MKL's native kernels against the portable
+//! ones (child process: MKL reads `MKL_CBWR` once per process), and the environment's cost
+//! per step for each DEL estimator. [`run`] returns a [`BenchReport`] that prints itself.
 
 use crate::config::{Config, DelEstimator};
 use crate::env::{farm_config, FarmEnv};
 use crate::error::{Error, Result};
-use crate::train;
+use crate::gemm_rate::{gemm_gflops, pytorch_baseline, sac_update_flops, PytorchTiming};
+use crate::train::{self, PhaseSecs};
 use rand::{Rng, SeedableRng};
-use std::path::Path;
+use std::fmt;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use wakesteer_sim::bench::thread_cpu_s;
 use wakesteer_sim::loads::surrogate::DelSurrogate;
@@ -39,29 +46,43 @@ pub fn env_step_cpu_s(cfg: &Config, estimator: DelEstimator, steps: usize) -> Re
     Ok((spin, (thread_cpu_s() - t0) / steps.max(1) as f64))
 }
 
-/// Training throughput with updates: environment steps per second of wall time, and the
-/// share of the wall time in (acting, stepping, updating).
-pub fn training_steps_per_s(cfg: &Config, steps: usize) -> Result<(f64, [f64; 3])> {
+/// Training throughput with updates, after learning started.
+#[derive(Clone, Copy, Debug)]
+pub struct Throughput {
+    /// Environment steps per second of wall time.
+    pub steps_per_s: f64,
+    /// Wall time by phase, s, and their sum.
+    pub phase: PhaseSecs,
+    /// Wall time after learning started, s.
+    pub wall_s: f64,
+    /// Updates of all agents together in that time.
+    pub updates: usize,
+}
+
+/// Training throughput of `steps` environment steps with updates (learning starts after one
+/// batch's worth of steps; two boxes stand in for the pool: throughput does not depend on
+/// which box).
+pub fn training_throughput(cfg: &Config, steps: usize) -> Result<Throughput> {
     let mut cfg = cfg.clone();
-    // Learning starts after one batch's worth of steps, so the timed part has updates; two
-    // boxes stand in for the pool (throughput does not depend on which box).
     cfg.sac.learning_starts = cfg.sac.batch_size.max(cfg.env.n_env);
     cfg.env.box_pool = cfg.env.box_pool.min(2);
     let out = std::env::temp_dir().join(format!(
-        "wakesteer-bench-{}-{:?}-{}",
+        "wakesteer-bench-{}-{:?}-{}-{}",
         std::process::id(),
         cfg.env.del_estimator,
-        cfg.train.threads
+        cfg.train.threads,
+        cfg.train.torch_threads
     ));
     let o = train::train_steps(&cfg, "bench", &out, cfg.sac.learning_starts + steps, false);
     let _ = std::fs::remove_dir_all(&out);
     let o = o?;
-    let p = o.phase_secs;
     let t = o.learning_secs.max(1e-9);
-    Ok((
-        o.learning_steps as f64 / t,
-        [p.acting / t, p.stepping / t, p.updating / t],
-    ))
+    Ok(Throughput {
+        steps_per_s: o.learning_steps as f64 / t,
+        phase: o.phase_secs,
+        wall_s: t,
+        updates: o.learning_updates,
+    })
 }
 
 /// Wall time of one SAC update of every agent together (s, median of `repeats` timings of
@@ -76,6 +97,7 @@ pub fn update_secs(
 ) -> Result<f64> {
     use crate::sac::Agents;
     use tch::{Kind, Tensor};
+    let previous = tch::get_num_threads();
     tch::set_num_threads(torch_threads.max(1));
     tch::manual_seed(1);
     let n = cfg.env.n_turbines as i64;
@@ -91,18 +113,319 @@ pub fn update_secs(
         next_obs: Tensor::rand([n, b, d], opts),
         dones: Tensor::zeros([n, b, 1], opts),
     };
-    for _ in 0..updates.min(20) {
+    for _ in 0..updates.clamp(2, 20) {
         agents.update(&batch, 0.5);
     }
     let mut times: Vec<f64> = (0..repeats.max(1))
         .map(|_| {
             let t = std::time::Instant::now();
-            for _ in 0..updates {
+            for _ in 0..updates.max(1) {
                 agents.update(&batch, 0.5);
             }
-            t.elapsed().as_secs_f64() / updates as f64
+            t.elapsed().as_secs_f64() / updates.max(1) as f64
         })
         .collect();
+    tch::set_num_threads(previous);
     times.sort_by(f64::total_cmp);
     Ok(times[times.len() / 2])
+}
+
+/// What to measure.
+#[derive(Clone, Debug)]
+pub struct BenchOptions {
+    /// The training config.
+    pub config: PathBuf,
+    /// Environment steps timed after learning starts.
+    pub steps: usize,
+    /// Environment steps timed per DEL estimator (one environment, no updates).
+    pub env_steps: usize,
+    /// Also time training with the rainflow estimator.
+    pub rainflow_training: bool,
+    /// A Python with torch for the PyTorch baseline (None: skipped, and said so).
+    pub python: Option<PathBuf>,
+    /// The baseline script.
+    pub pytorch_script: PathBuf,
+    /// Also measure MKL's native kernels in a child process.
+    pub native: bool,
+}
+
+/// One update of the agents, measured and accounted.
+#[derive(Clone, Copy, Debug)]
+pub struct UpdateCost {
+    /// libtorch threads.
+    pub threads: usize,
+    /// Q networks per agent (2; 4 with cost critics).
+    pub critics: usize,
+    /// Wall time of one update of every agent together, s.
+    pub secs: f64,
+    /// GEMM FLOPs of one agent update (the critics' weight gradients in the actor loss are
+    /// not computed, so not counted).
+    pub flops_per_agent: u64,
+    /// Agents.
+    pub agents: usize,
+    /// The 256^3 GEMM rate with the same threads, measured in the same run, GFLOP/s.
+    pub gemm_gflops: f64,
+}
+
+impl UpdateCost {
+    /// Per agent, ms.
+    pub fn ms_per_agent(&self) -> f64 {
+        self.secs * 1e3 / self.agents as f64
+    }
+    /// Achieved GFLOP/s.
+    pub fn gflops(&self) -> f64 {
+        self.flops_per_agent as f64 * self.agents as f64 / self.secs / 1e9
+    }
+    /// Achieved rate over the GEMM rate.
+    pub fn efficiency(&self) -> f64 {
+        self.gflops() / self.gemm_gflops
+    }
+}
+
+/// Everything `trainer bench` measured.
+#[derive(Clone, Debug)]
+pub struct BenchReport {
+    /// The config file and what it sets.
+    pub config: PathBuf,
+    /// Its settings.
+    pub cfg: Config,
+    /// `MKL_CBWR` of this process.
+    pub mkl_cbwr: String,
+    /// Training throughput as configured.
+    pub training: Throughput,
+    /// Updates: (1 thread, configured threads) x (reward critics, with cost critics).
+    pub updates: Vec<UpdateCost>,
+    /// The PyTorch baseline at 1 thread and at the configured threads, or why not.
+    pub pytorch: std::result::Result<Vec<PytorchTiming>, String>,
+    /// Native kernels (child process): training steps/s and update ms (all agents), or why
+    /// not.
+    pub native: Option<std::result::Result<(f64, f64), String>>,
+    /// (spin-up s, step s) for the surrogate and the rainflow estimator.
+    pub env_cost: [(f64, f64); 2],
+    /// Training steps/s with the rainflow estimator.
+    pub rainflow_training: Option<f64>,
+}
+
+/// The native-kernel child's one line: "<training steps/s> <update ms of all agents>".
+pub fn native_line(cfg: &Config, steps: usize) -> Result<String> {
+    let t = training_throughput(cfg, steps)?;
+    let u = update_secs(cfg, false, cfg.train.torch_threads, 20, 5)?;
+    Ok(format!("{} {}", t.steps_per_s, u * 1e3))
+}
+
+/// Measure everything [`BenchOptions`] asks for.
+pub fn run(opts: &BenchOptions) -> Result<BenchReport> {
+    let (cfg, _) = Config::load(&opts.config)?;
+    let training = training_throughput(&cfg, opts.steps)?;
+    let agents = cfg.env.n_turbines;
+    let threads = cfg.train.torch_threads.max(1) as usize;
+    let mut thread_counts = vec![1];
+    if threads > 1 {
+        thread_counts.push(threads);
+    }
+    let mut updates = Vec::new();
+    for &t in &thread_counts {
+        let gemm = gemm_gflops(256, t, 1.0);
+        for critics in [2usize, 4] {
+            let secs = update_secs(&cfg, critics == 4, t as i32, 20, 5)?;
+            let f = sac_update_flops(
+                wakesteer_export::runtime::OBS_DIM as i64,
+                cfg.sac.hidden,
+                cfg.sac.batch_size as i64,
+                cfg.sac.policy_frequency,
+                critics,
+            );
+            updates.push(UpdateCost {
+                threads: t,
+                critics,
+                secs,
+                flops_per_agent: f.total(false),
+                agents,
+                gemm_gflops: gemm,
+            });
+        }
+    }
+    let pytorch = match &opts.python {
+        None => Err(
+            "no Python with torch (scripts/setup-torch-python.sh makes one; pass --python)".into(),
+        ),
+        Some(py) => thread_counts
+            .iter()
+            .map(|&t| pytorch_baseline(py, &opts.pytorch_script, t, &[]).map_err(|e| e.to_string()))
+            .collect(),
+    };
+    let native = opts.native.then(|| native_child(opts));
+    let env_cost = [
+        env_step_cpu_s(&cfg, DelEstimator::Surrogate, opts.env_steps)?,
+        env_step_cpu_s(&cfg, DelEstimator::Rainflow, opts.env_steps)?,
+    ];
+    let rainflow_training =
+        if opts.rainflow_training && cfg.env.del_estimator != DelEstimator::Rainflow {
+            let mut c = cfg.clone();
+            c.env.del_estimator = DelEstimator::Rainflow;
+            Some(training_throughput(&c, opts.steps)?.steps_per_s)
+        } else {
+            None
+        };
+    Ok(BenchReport {
+        config: opts.config.clone(),
+        cfg,
+        mkl_cbwr: std::env::var("MKL_CBWR").unwrap_or_else(|_| "(unset: native)".into()),
+        training,
+        updates,
+        pytorch,
+        native,
+        env_cost,
+        rainflow_training,
+    })
+}
+
+/// The same bench's training throughput and update time with MKL's own kernel choice, in a
+/// child process (`trainer bench --native-child`).
+fn native_child(opts: &BenchOptions) -> std::result::Result<(f64, f64), String> {
+    let exe = std::env::current_exe().map_err(|e| e.to_string())?;
+    let out = std::process::Command::new(exe)
+        .args([
+            "bench",
+            "--native-child",
+            "--steps",
+            &opts.steps.to_string(),
+            "--config",
+        ])
+        .arg(&opts.config)
+        .env_remove("MKL_CBWR")
+        .env("WAKESTEER_NATIVE_KERNELS", "1")
+        .stderr(std::process::Stdio::null())
+        .output()
+        .map_err(|e| e.to_string())?;
+    let text = String::from_utf8_lossy(&out.stdout);
+    let v: Vec<f64> = text
+        .split_whitespace()
+        .filter_map(|s| s.parse().ok())
+        .collect();
+    match v.as_slice() {
+        [sps, ms] => Ok((*sps, *ms)),
+        _ => Err(format!("the child printed {text:?}")),
+    }
+}
+
+impl fmt::Display for BenchReport {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let c = &self.cfg;
+        let full = c.train.total_steps as f64;
+        let t = &self.training;
+        writeln!(
+            f,
+            "trainer bench ({}: {} agents x {} envs, batch {}, {} update(s) per vector step, DEL from the {:?}, {} worker / {} libtorch threads, MKL_CBWR={})",
+            self.config.display(),
+            c.env.n_turbines,
+            c.env.n_env,
+            c.sac.batch_size,
+            c.train.updates_per_step,
+            c.env.del_estimator,
+            c.train.threads,
+            c.train.torch_threads,
+            self.mkl_cbwr
+        )?;
+        writeln!(
+            f,
+            "  training: {:.1} environment steps/s with updates; projected full run ({} steps): {:.1} min",
+            t.steps_per_s,
+            c.train.total_steps,
+            full / t.steps_per_s / 60.0
+        )?;
+        let p = &t.phase;
+        let w = t.wall_s.max(1e-9);
+        writeln!(
+            f,
+            "  wall time: acting {:.1} %, stepping {:.1} %, storing {:.1} %, sampling {:.1} %, updating {:.1} %, other {:.1} %; {:.2} ms per update of all agents in training",
+            100.0 * p.acting / w,
+            100.0 * p.stepping / w,
+            100.0 * p.storing / w,
+            100.0 * p.sampling / w,
+            100.0 * p.updating / w,
+            100.0 * p.other / w,
+            1e3 * p.updating / t.updates.max(1) as f64
+        )?;
+        for u in &self.updates {
+            writeln!(
+                f,
+                "  update, {} critics per agent, {} thread(s): {:.2} ms for all {} agents = {:.2} ms per agent; {:.3} GFLOP per agent -> {:.1} GFLOP/s = {:.0} % of the 256^3 GEMM rate ({:.1} GFLOP/s, same threads, same run)",
+                u.critics,
+                u.threads,
+                u.secs * 1e3,
+                u.agents,
+                u.ms_per_agent(),
+                u.flops_per_agent as f64 / 1e9,
+                u.gflops(),
+                100.0 * u.efficiency(),
+                u.gemm_gflops
+            )?;
+        }
+        match &self.pytorch {
+            Ok(ts) => {
+                for p in ts {
+                    let ours = self
+                        .updates
+                        .iter()
+                        .find(|u| u.threads == p.threads && u.critics == p.critics);
+                    write!(
+                        f,
+                        "  PyTorch baseline (CleanRL-style, torch {}, {} critics, {} thread(s), MKL_CBWR={}): {:.2} ms per agent update",
+                        p.torch_version,
+                        p.critics,
+                        p.threads,
+                        p.mkl_cbwr.as_deref().unwrap_or("(unset)"),
+                        p.ms_median
+                    )?;
+                    match ours {
+                        Some(u) => writeln!(
+                            f,
+                            "; wakesteer {:.2} ms: {:.2}x faster",
+                            u.ms_per_agent(),
+                            p.ms_median / u.ms_per_agent()
+                        )?,
+                        None => writeln!(f)?,
+                    }
+                }
+            }
+            Err(why) => writeln!(f, "  PyTorch baseline: not run ({why})")?,
+        }
+        match &self.native {
+            Some(Ok((sps, ms))) => writeln!(
+                f,
+                "  MKL's native kernels (child process, same bench): {sps:.1} environment steps/s ({:.2}x the portable path), {ms:.2} ms per update of all agents; full run {:.1} min",
+                sps / t.steps_per_s,
+                full / sps / 60.0
+            )?,
+            Some(Err(why)) => writeln!(f, "  native-kernel comparison failed: {why}")?,
+            None => {}
+        }
+        let [(spin_s, sur), (spin_r, rf)] = self.env_cost;
+        writeln!(
+            f,
+            "  developed-flow spin-up + warm-up of one box (once per box, cached), CPU: {:.0} ms (surrogate), {:.0} ms (rainflow); for the pool of {}: {:.1} s / {:.1} s",
+            spin_s * 1e3,
+            spin_r * 1e3,
+            c.env.box_pool,
+            spin_s * c.env.box_pool as f64,
+            spin_r * c.env.box_pool as f64
+        )?;
+        writeln!(
+            f,
+            "  one environment step (both farms, 10 s, DELs, reward), CPU: surrogate {:.2} ms, rainflow {:.2} ms ({:.1}x the surrogate)",
+            sur * 1e3,
+            rf * 1e3,
+            rf / sur
+        )?;
+        if let Some(sps_rf) = self.rainflow_training {
+            writeln!(
+                f,
+                "  training with del_estimator = \"rainflow\": {sps_rf:.1} environment steps/s ({:.2}x the surrogate's), full run {:.1} min",
+                sps_rf / t.steps_per_s,
+                full / sps_rf / 60.0
+            )?;
+        }
+        Ok(())
+    }
 }

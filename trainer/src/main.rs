@@ -6,7 +6,7 @@
 //! `surrogate fit` (the DEL surrogate, tch). Each subcommand is an `Args` struct with a
 //! `run()`; the work is in the library (`wakesteer_trainer`).
 
-use wakesteer_trainer::config::{Config, DelEstimator, DeltaMax};
+use wakesteer_trainer::config::{Config, DeltaMax};
 use wakesteer_trainer::{bench, eval, surrogate, train};
 
 use anyhow::{anyhow, Context};
@@ -209,13 +209,19 @@ struct BenchArgs {
     /// Skip the training throughput with the rainflow estimator.
     #[arg(long)]
     no_rainflow_training: bool,
-    /// Print only the training throughput (environment steps/s) and stop: what the
-    /// native-kernel comparison runs in a child process.
+    /// Python with torch for the PyTorch baseline (default: the venv that
+    /// scripts/setup-torch-python.sh makes, if it exists).
+    #[arg(long)]
+    python: Option<PathBuf>,
+    /// Skip the PyTorch baseline.
+    #[arg(long)]
+    no_pytorch: bool,
+    /// Skip the native-kernel child process.
+    #[arg(long)]
+    no_native: bool,
+    /// Print "<steps/s> <update ms>" only: what the native-kernel child runs.
     #[arg(long, hide = true)]
-    training_only: bool,
-    /// Print only the time of one update of every agent (ms) and stop.
-    #[arg(long, hide = true)]
-    update_only: bool,
+    native_child: bool,
 }
 
 /// Write a policy blob for the runtime.
@@ -450,118 +456,28 @@ impl PlotArgs {
 
 impl BenchArgs {
     fn run(self) -> anyhow::Result<()> {
-        let BenchArgs {
-            config,
-            steps,
-            env_steps,
-            no_rainflow_training,
-            training_only,
-            update_only,
-        } = self;
-        let (cfg, _) = Config::load(&config)?;
-        if update_only {
-            for (cost, threads) in [(false, 1), (false, 2), (true, 1), (true, 2)] {
-                let s = bench::update_secs(&cfg, cost, threads, 50, 5)?;
-                println!(
-                    "update of all agents: cost critics {cost}, {threads} thread(s): {:.2} ms",
-                    s * 1e3
-                );
-            }
+        if self.native_child {
+            let (cfg, _) = Config::load(&self.config)?;
+            println!("{}", bench::native_line(&cfg, self.steps)?);
             return Ok(());
         }
-        let full = cfg.train.total_steps;
-        let est = cfg.env.del_estimator;
-        let (sps, share) = bench::training_steps_per_s(&cfg, steps)?;
-        if training_only {
-            println!("{sps}");
-            return Ok(());
-        }
-        println!(
-            "trainer bench ({}: {} agents x {} envs, batch {}, {} update(s) per vector step, DEL from the {:?}, {} threads): {sps:.1} environment steps/s with updates",
-            config.display(),
-            cfg.env.n_turbines,
-            cfg.env.n_env,
-            cfg.sac.batch_size,
-            cfg.train.updates_per_step,
-            est,
-            cfg.train.threads
-        );
-        let shares = |s: [f64; 3]| {
-            format!(
-                "acting {:.0} %, stepping {:.0} %, updating {:.0} %",
-                100.0 * s[0],
-                100.0 * s[1],
-                100.0 * s[2]
-            )
+        let default_py = std::env::var_os("HOME")
+            .map(|h| PathBuf::from(h).join(".cache/wakesteer/torch-py-venv/bin/python"))
+            .filter(|p| p.exists());
+        let opts = bench::BenchOptions {
+            config: self.config,
+            steps: self.steps,
+            env_steps: self.env_steps,
+            rainflow_training: !self.no_rainflow_training,
+            python: if self.no_pytorch {
+                None
+            } else {
+                self.python.or(default_py)
+            },
+            pytorch_script: PathBuf::from("scripts/bench_sac_pytorch.py"),
+            native: !self.no_native,
         };
-        println!(
-            "  projected wall time of the full run ({full} steps): {:.1} min; wall time {}",
-            full as f64 / sps / 60.0,
-            shares(share)
-        );
-        if cfg.train.threads > 1 {
-            let mut one = cfg.clone();
-            one.train.threads = 1;
-            let (sps1, share1) = bench::training_steps_per_s(&one, steps)?;
-            println!(
-                "  single-threaded path (threads = 1), same run: {sps1:.1} environment steps/s ({:.2}x faster with {} threads), full run {:.1} min; wall time {}",
-                sps / sps1,
-                cfg.train.threads,
-                full as f64 / sps1 / 60.0,
-                shares(share1)
-            );
-        }
-        // The DEL estimators, same run: one environment step on one thread, then training.
-        let (spin_sur, sur) = bench::env_step_cpu_s(&cfg, DelEstimator::Surrogate, env_steps)?;
-        let (spin_rf, rf) = bench::env_step_cpu_s(&cfg, DelEstimator::Rainflow, env_steps)?;
-        println!(
-            "  developed-flow spin-up + warm-up of one box (once per box, cached), CPU: {:.0} ms (surrogate), {:.0} ms (rainflow); for the pool of {}: {:.1} s / {:.1} s",
-            spin_sur * 1e3,
-            spin_rf * 1e3,
-            cfg.env.box_pool,
-            spin_sur * cfg.env.box_pool as f64,
-            spin_rf * cfg.env.box_pool as f64
-        );
-        println!(
-            "  one environment step (both farms, 10 s, DELs, reward), CPU: surrogate {:.2} ms, rainflow {:.2} ms ({:.1}x the surrogate)",
-            sur * 1e3,
-            rf * 1e3,
-            rf / sur
-        );
-        // MKL's own kernel choice (no MKL_CBWR), measured in a child process (MKL reads
-        // the setting once per process).
-        let exe = std::env::current_exe()?;
-        let child = std::process::Command::new(exe)
-            .args([
-                "bench",
-                "--training-only",
-                "--steps",
-                &steps.to_string(),
-                "--config",
-            ])
-            .arg(&config)
-            .env_remove("MKL_CBWR")
-            .env("WAKESTEER_NATIVE_KERNELS", "1")
-            .stderr(std::process::Stdio::null())
-            .output()?;
-        match String::from_utf8_lossy(&child.stdout).trim().parse::<f64>() {
-            Ok(native) => println!(
-                "  portable kernels (MKL_CBWR={}): {sps:.1} environment steps/s; MKL's native choice, same bench in a child process: {native:.1} ({:.2}x the portable path's throughput)",
-                std::env::var("MKL_CBWR").unwrap_or_default(),
-                native / sps
-            ),
-            Err(_) => println!("  native-kernel comparison failed: {}", String::from_utf8_lossy(&child.stdout)),
-        }
-        if !no_rainflow_training && est != DelEstimator::Rainflow {
-            let mut c = cfg.clone();
-            c.env.del_estimator = DelEstimator::Rainflow;
-            let (sps_rf, _) = bench::training_steps_per_s(&c, steps)?;
-            println!(
-                "  training with del_estimator = \"rainflow\": {sps_rf:.1} environment steps/s ({:.2}x the surrogate's), full run {:.1} min",
-                sps_rf / sps,
-                full as f64 / sps_rf / 60.0
-            );
-        }
+        print!("{}", bench::run(&opts)?);
         Ok(())
     }
 }

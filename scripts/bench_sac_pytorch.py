@@ -135,7 +135,6 @@ class Agent:
                 for p, tp in zip(q.parameters(), t.parameters()):
                     tp.data.copy_(TAU * p.data + (1 - TAU) * tp.data)
         self.step += 1
-        return q_loss.item()
 
 
 def linear_gemm(batch, inputs, outputs):

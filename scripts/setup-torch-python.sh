@@ -2,17 +2,18 @@
 # A Python in which `import torch` works, for the PyTorch baseline (scripts/bench_sac_pytorch.py)
 # that `trainer`'s gemm_rate module runs beside tch. Prints the python's path on its last line.
 #
-# Why not a plain `pip install torch==2.13.0`: PyPI's Linux wheel is the CUDA build, whose
-# declared dependencies are about 3 GB more (triton, cuda-bindings, cusolver, nvtx, ...), and a
-# second copy of torch itself. The libtorch venv (scripts/setup-libtorch.sh) already holds that
-# exact wheel, installed --no-deps for tch; Python cannot import it as is because torch's
-# `_C` links libtorch_cuda.so, which needs cuDNN, cuBLAS, cuFFT, ... at load time even on a
-# CPU-only machine, and torch's __init__ needs its pure-Python dependencies. So this makes a
-# second, small venv (default ~/.cache/wakesteer/torch-py-venv; override with
-# WAKESTEER_TORCH_PY_VENV) that sees the libtorch venv's site-packages through a .pth file
-# (the baseline then runs the very libtorch_cpu.so and MKL that tch links) and adds only what
-# the import needs: the pure-Python dependencies and the CUDA libraries libtorch_cuda.so links,
-# at the versions pip resolves for torch 2.13.0, all --no-deps. No GPU is used.
+# Why not a plain `pip install torch==2.13.0` in a fresh venv: PyPI's Linux wheel is the CUDA
+# build, so that is a second 1.2 GB copy of torch plus triton, cuda-bindings and the rest of its
+# declared CUDA dependencies, on top of the libraries below. The libtorch venv
+# (scripts/setup-libtorch.sh) already holds that exact wheel, installed --no-deps for tch;
+# Python cannot import it as is because torch's `_C` links libtorch_cuda.so, which needs
+# cuDNN, cuBLAS, cuFFT, ... at load time even on a CPU-only machine, and torch's __init__
+# needs its pure-Python dependencies. So this makes a second venv (default
+# ~/.cache/wakesteer/torch-py-venv; override with WAKESTEER_TORCH_PY_VENV) that sees the
+# libtorch venv's site-packages through a .pth file (the baseline then runs the very
+# libtorch_cpu.so and MKL that tch links) and adds only what the import needs: the
+# pure-Python dependencies and the CUDA libraries, at the versions pip resolves for torch
+# 2.13.0, all --no-deps. Measured: ~2 GB download, 2.8 GB on disk, 33 s. No GPU is used.
 # Idempotent: a second run checks a stamp and takes about a second.
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
@@ -37,7 +38,7 @@ want="${reqs[*]} lib_venv=$lib_venv"
 
 if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ]; then
   "$here/setup-libtorch.sh" >/dev/null
-  echo "setup-torch-python: installing torch's import dependencies (~1.5 GB download) into $venv" >&2
+  echo "setup-torch-python: installing torch's import dependencies (~2 GB download, 2.8 GB on disk) into $venv" >&2
   # The libtorch venv's interpreter, so the minor version matches the cp311 torch wheel.
   "$lib_venv/bin/python" -m venv "$venv"
   "$venv/bin/pip" install -q --no-cache-dir --no-deps "${reqs[@]}"

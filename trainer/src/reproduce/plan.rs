@@ -149,6 +149,9 @@ impl Study {
         c.env.delta_max = run.delta_max;
         c.train.seed = run.seed;
         c.train.threads = threads.max(1);
+        // libtorch's threads follow the task's share of the cores: two runs side by side
+        // with two OpenMP threads each spin against each other (speed only: same bits).
+        c.train.torch_threads = c.train.torch_threads.min(threads.max(1) as i32);
         if self.scale < 1.0 {
             let f = self.scale;
             let sc = |x: usize| ((x as f64 * f).round() as usize).max(1);

@@ -166,3 +166,50 @@ pub fn run_qemu(elf: &Path, timeout: Duration) -> Result<(i32, String), String> 
 pub fn small_policy_spec(seed: u64) -> wakesteer_export::PolicySpec {
     wakesteer_export::synthetic::synthetic_policy(seed, 2, &[8, 4])
 }
+
+/// Samples of the fault trace (seed 7, 3 turbines) behind the committed command fixtures.
+pub const FIXTURE_TRACE_SAMPLES: usize = 1000;
+
+/// Command fixture file: `"WSCB"`, u32 LE turbines, u32 LE samples, then per command
+/// (step-major, turbine-minor, so step and turbine are implied) u32 yaw bits, u32 status,
+/// u32 action bits, all LE.
+pub fn write_command_bits(n_turbines: usize, cmds: &[CommandBits]) -> Vec<u8> {
+    let mut out = b"WSCB".to_vec();
+    out.extend_from_slice(&(n_turbines as u32).to_le_bytes());
+    out.extend_from_slice(&((cmds.len() / n_turbines.max(1)) as u32).to_le_bytes());
+    for c in cmds {
+        for v in [c.yaw_bits, c.status, c.action_bits] {
+            out.extend_from_slice(&v.to_le_bytes());
+        }
+    }
+    out
+}
+
+/// Read a file written by [`write_command_bits`].
+pub fn read_command_bits(bytes: &[u8]) -> Result<Vec<CommandBits>, String> {
+    if bytes.get(..4) != Some(b"WSCB".as_slice()) {
+        return Err("not a command fixture (magic)".into());
+    }
+    let word = |k: usize| -> Result<u32, String> {
+        bytes
+            .get(4 + 4 * k..8 + 4 * k)
+            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+            .ok_or_else(|| format!("truncated at word {k}"))
+    };
+    let (nt, ns) = (word(0)? as usize, word(1)? as usize);
+    if nt == 0 || bytes.len() != 12 + 12 * nt * ns {
+        return Err(format!("{} bytes for {ns} x {nt} commands", bytes.len()));
+    }
+    (0..nt * ns)
+        .map(|i| {
+            let w = |j: usize| word(2 + 3 * i + j);
+            Ok(CommandBits {
+                step: (i / nt) as u32,
+                turbine: (i % nt) as u32,
+                yaw_bits: w(0)?,
+                status: w(1)?,
+                action_bits: w(2)?,
+            })
+        })
+        .collect()
+}

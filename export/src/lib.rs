@@ -1,7 +1,9 @@
-//! wakesteer export: plain weight arrays + metadata -> a validated policy blob (format v1).
+//! wakesteer export: plain weight arrays + metadata -> a validated policy blob (format v2:
+//! the header says what the blob is, [`BlobKind`], and carries the yaw dead band).
 //!
 //! The blob is checked with the runtime's own parser before it is returned, so a blob that
 //! leaves this crate is one the turbine accepts. See `docs/blob-format.md` for the format.
+//! [`write::encode_v1_unchecked`] still writes format v1, for compatibility tests only.
 
 pub mod aligned;
 pub mod read;
@@ -15,8 +17,8 @@ pub use read::{single_turbine_blob, spec_of};
 pub use summary::summary;
 pub use wakesteer_runtime as runtime;
 pub use wakesteer_runtime::blob::{ActionMode, BlobHeader, Provenance};
-pub use wakesteer_runtime::{Activation, ObsRange, Policy};
-pub use write::{build_blob, encode_unchecked, ExportError};
+pub use wakesteer_runtime::{Activation, BlobKind, ObsRange, Policy, Source};
+pub use write::{build_blob, encode_unchecked, encode_v1_unchecked, ExportError};
 
 /// One dense layer as plain arrays: `weights` row-major `[outputs][inputs]`.
 #[derive(Clone, Debug, PartialEq)]
@@ -51,8 +53,10 @@ pub struct PolicySpec {
     pub actors: Vec<ActorSpec>,
 }
 
-/// The paper's controller settings: 10 s interval, setpoint mode, +-30 deg, 0.25 deg/s,
-/// and wakesteer's default observation scaling and sensor validity ranges.
+/// The paper's controller settings: a yaw policy, 10 s interval, setpoint mode, +-30 deg,
+/// 0.25 deg/s, no yaw dead band (0 deg: the paper has none), and wakesteer's default
+/// observation scaling and sensor validity ranges. Set `yaw_deadband_deg` (and `kind`,
+/// `input_dim` for another kind of network) on the result.
 pub fn paper_header(n_turbines: u8, window_len: u16, provenance: Provenance) -> BlobHeader {
     let ws = ObsRange { lo: 0.0, hi: 25.0 };
     let wd = ObsRange { lo: 0.0, hi: 360.0 };
@@ -61,6 +65,7 @@ pub fn paper_header(n_turbines: u8, window_len: u16, provenance: Provenance) -> 
         hi: 30.0,
     };
     BlobHeader {
+        kind: BlobKind::YawPolicy,
         n_turbines,
         input_dim: wakesteer_runtime::blob::POLICY_INPUT_DIM,
         control_interval_s: 10.0,
@@ -68,6 +73,7 @@ pub fn paper_header(n_turbines: u8, window_len: u16, provenance: Provenance) -> 
         yaw_min_deg: -30.0,
         yaw_max_deg: 30.0,
         yaw_rate_deg_s: 0.25,
+        yaw_deadband_deg: 0.0,
         window_len,
         obs_ranges: [ws, ws, wd, wd, yaw, yaw],
         ws_valid_min_ms: 0.0,

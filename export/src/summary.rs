@@ -11,9 +11,15 @@ pub fn summary(policy: &Policy<'_>, blob_len: usize) -> String {
     let _ = writeln!(
         s,
         "wakesteer policy blob v{} ({} bytes, CRC ok)",
-        wakesteer_runtime::FORMAT_VERSION,
+        policy.format_version(),
         blob_len
     );
+    let kind_note = if policy.format_version() == wakesteer_runtime::FORMAT_V1 {
+        " (inferred: format v1)"
+    } else {
+        ""
+    };
+    let _ = writeln!(s, "  kind               {:?}{kind_note}", h.kind);
     let _ = writeln!(s, "  turbines in farm   {}", h.n_turbines);
     let _ = writeln!(s, "  control interval   {} s", h.control_interval_s);
     let _ = writeln!(s, "  action mode        {:?}", h.mode());
@@ -30,6 +36,16 @@ pub fn summary(policy: &Policy<'_>, blob_len: usize) -> String {
     );
     let _ = writeln!(
         s,
+        "  yaw dead band      {} deg{}",
+        h.yaw_deadband_deg,
+        if h.yaw_deadband_deg > 0.0 {
+            ""
+        } else {
+            " (none)"
+        }
+    );
+    let _ = writeln!(
+        s,
         "  sliding window     {} steps ({} s)",
         h.window_len,
         h.window_len as f32 * h.control_interval_s
@@ -43,11 +59,7 @@ pub fn summary(policy: &Policy<'_>, blob_len: usize) -> String {
         "  valid ws           [{}, {}] m/s, |yaw| <= {} deg",
         h.ws_valid_min_ms, h.ws_valid_max_ms, h.yaw_valid_abs_max_deg
     );
-    let source = if p.source == 0 {
-        "synthetic"
-    } else {
-        "trained"
-    };
+    let source = p.source.name();
     let delta = p
         .delta_max_pct
         .map_or("none".to_string(), |d| format!("{d} %"));

@@ -2,7 +2,7 @@
 //! before anything is trained. Initialisation follows PyTorch's `nn.Linear` default:
 //! weights and biases uniform in +-1/sqrt(fan_in).
 
-use crate::{paper_header, ActorSpec, LayerSpec, PolicySpec, Provenance};
+use crate::{paper_header, ActorSpec, LayerSpec, PolicySpec, Provenance, Source};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use wakesteer_runtime::Activation;
@@ -47,7 +47,7 @@ pub fn random_actor(rng: &mut impl Rng, turbine: u8, hidden: &[usize]) -> ActorS
 pub fn synthetic_policy(seed: u64, n_turbines: u8, hidden: &[usize]) -> PolicySpec {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let provenance = Provenance {
-        source: 0,
+        source: Source::Synthetic,
         config_hash: 0,
         seed,
         train_steps: 0,

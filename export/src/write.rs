@@ -1,9 +1,11 @@
-//! Blob writer: preamble, postcard body with aligned parameters, CRC trailer.
+//! Blob writer: preamble, postcard body with aligned parameters, CRC trailer. Writes format
+//! v2; [`encode_v1_unchecked`] writes v1 for compatibility tests (old readers, v1 fixtures).
 
 use crate::{AlignedBytes, PolicySpec};
 use std::fmt;
 use wakesteer_runtime::blob::{
-    ActorRecord, LayerRecord, CRC32, FORMAT_VERSION, MAGIC, PREAMBLE_LEN, TRAILER_LEN,
+    ActorRecord, HeaderV1, HeaderV2, LayerRecord, CRC32, FORMAT_V1, FORMAT_VERSION, MAGIC,
+    PREAMBLE_LEN, TRAILER_LEN,
 };
 use wakesteer_runtime::{BlobError, LayerView, Policy};
 
@@ -48,16 +50,39 @@ pub fn build_blob(spec: &PolicySpec) -> Result<Vec<u8>, ExportError> {
 /// Encode without asking the runtime whether it accepts the result (for tests that need
 /// well-formed but invalid blobs: NaN weights, too-wide layers, unknown turbines).
 pub fn encode_unchecked(spec: &PolicySpec) -> Result<Vec<u8>, ExportError> {
+    let header = postcard::to_allocvec(&HeaderV2::of(&spec.header))
+        .map_err(|e| ExportError::Shape(format!("postcard: {e}")))?;
+    encode(spec, FORMAT_VERSION, &header)
+}
+
+/// Format v1, as written before v2 (no kind byte, no dead band), unvalidated: for tests
+/// that need old blobs. v1 cannot say a dead band or a kind other than the one v1 readers
+/// infer from `input_dim`, so such a spec is an error rather than a blob that would run
+/// differently.
+pub fn encode_v1_unchecked(spec: &PolicySpec) -> Result<Vec<u8>, ExportError> {
+    let v1 = HeaderV1::of(&spec.header).ok_or_else(|| {
+        ExportError::Shape(format!(
+            "format v1 cannot hold kind {:?} with input_dim {} or dead band {} deg",
+            spec.header.kind, spec.header.input_dim, spec.header.yaw_deadband_deg
+        ))
+    })?;
+    let header =
+        postcard::to_allocvec(&v1).map_err(|e| ExportError::Shape(format!("postcard: {e}")))?;
+    encode(spec, FORMAT_V1, &header)
+}
+
+/// Preamble for `version`, the encoded `header`, the actors, the trailer.
+fn encode(spec: &PolicySpec, version: u16, header: &[u8]) -> Result<Vec<u8>, ExportError> {
     let mut out = Vec::with_capacity(1024);
     out.extend_from_slice(&MAGIC);
-    out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+    out.extend_from_slice(&version.to_le_bytes());
     out.extend_from_slice(&0u16.to_le_bytes());
     out.extend_from_slice(&0u32.to_le_bytes()); // total length, patched below
     debug_assert_eq!(out.len(), PREAMBLE_LEN);
     // Each piece is a postcard value; their concatenation is the postcard encoding of the body.
     let ser = |out: &mut Vec<u8>, bytes: Vec<u8>| out.extend_from_slice(&bytes);
     let enc = |e: postcard::Error| ExportError::Shape(format!("postcard: {e}"));
-    ser(&mut out, postcard::to_allocvec(&spec.header).map_err(enc)?);
+    out.extend_from_slice(header);
     ser(
         &mut out,
         postcard::to_allocvec(&(spec.actors.len() as u32)).map_err(enc)?,

@@ -1,16 +1,23 @@
-//! Policy blob v1: schema types and the zero-copy, fully validating parser.
+//! Policy blob formats v1 and v2: schema types and the zero-copy, fully validating parser.
 //!
 //! Layout (field by field in `docs/blob-format.md`):
 //! ```text
 //! preamble  12 bytes  "WSPB", version u16 LE, flags u16 LE, total length u32 LE
-//! body      postcard  BlobHeader, varint n_actors, per actor: turbine u8, varint n_layers,
-//!                     per layer: LayerRecord (shape, activation, pad bytes, f32 LE params)
+//! body      postcard  header (HeaderV1 or HeaderV2), varint n_actors, per actor: turbine u8,
+//!                     varint n_layers, per layer: LayerRecord (shape, activation, pad bytes,
+//!                     f32 LE params)
 //! trailer    4 bytes  CRC-32/ISO-HDLC of everything before it, u32 LE
 //! ```
 //! The writer pads each layer so its parameters start 4-byte aligned relative to the blob
 //! start; with the blob itself 4-byte aligned, weights are viewed as `&[f32]` in place.
+//!
+//! v2 differs from v1 only in its header: a [`BlobKind`] byte first (so a reader knows what
+//! the blob is before anything else) and `yaw_deadband_deg` after the yaw rate. Both
+//! versions decode into the one in-memory [`BlobHeader`]; a v1 blob gets the kind its shapes
+//! say ([`BlobKind::infer_v1`]) and dead band 0, so it runs exactly as before.
 
 use crate::actor::{Activation, ActorView, LayerView};
+use crate::kind::{BlobKind, Source};
 use crate::observation::{ObsRange, OBS_DIM};
 
 /// `input_dim` of a yaw policy.
@@ -21,8 +28,12 @@ use serde::{Deserialize, Serialize};
 
 /// First four bytes of every policy blob.
 pub const MAGIC: [u8; 4] = *b"WSPB";
-/// The only format version this runtime reads.
-pub const FORMAT_VERSION: u16 = 1;
+/// The format version writers emit, the newest this runtime reads ([`FORMAT_V2`]).
+pub const FORMAT_VERSION: u16 = FORMAT_V2;
+/// Format v1: no kind byte, no dead band (read for the blobs written before v2).
+pub const FORMAT_V1: u16 = 1;
+/// Format v2: v1 plus [`BlobKind`] and `yaw_deadband_deg` in the header.
+pub const FORMAT_V2: u16 = 2;
 /// Bytes before the postcard body.
 pub const PREAMBLE_LEN: usize = 12;
 /// Bytes of the CRC trailer.
@@ -56,11 +67,10 @@ impl ActionMode {
 }
 
 /// Where the weights came from.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Provenance {
-    /// 0 = synthetic (seeded random weights), 1 = trained by `trainer train`, 2 = DEL
-    /// surrogate fitted by `trainer surrogate fit`.
-    pub source: u8,
+    /// Who made the weights (wire code: one byte, [`Source::code`]).
+    pub source: Source,
     /// FNV-1a 64 hash of the training config text (0 for synthetic).
     pub config_hash: u64,
     /// Seed of the run (or of the synthetic weights).
@@ -71,9 +81,12 @@ pub struct Provenance {
     pub delta_max_pct: Option<f32>,
 }
 
-/// Controller settings and observation scaling shared by all actors of a blob.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+/// Controller settings and observation scaling shared by all actors of a blob, whatever
+/// the format version it was read from (the wire layouts are [`HeaderV1`], [`HeaderV2`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BlobHeader {
+    /// What the blob is (v2: stored; v1: inferred from `input_dim`).
+    pub kind: BlobKind,
     /// Number of turbines in the farm the policy was made for.
     pub n_turbines: u8,
     /// Inputs of each network's first layer: 6 for a yaw policy (the observation); other
@@ -89,6 +102,9 @@ pub struct BlobHeader {
     pub yaw_max_deg: f32,
     /// Yaw rate limit, deg/s (paper: 0.25).
     pub yaw_rate_deg_s: f32,
+    /// Yaw dead band, deg (>= 0; 0 = none, and always 0 for a v1 blob): the command holds
+    /// while the target stays within this of it, see [`crate::YawDeadBand`].
+    pub yaw_deadband_deg: f32,
     /// Sliding-mean window, control steps.
     pub window_len: u16,
     /// Scaling of `[ws, mean ws, wd, mean wd, yaw, mean yaw]` onto [-1, 1].
@@ -124,6 +140,175 @@ impl BlobHeader {
                 command_deg + a * (self.yaw_rate_deg_s * self.control_interval_s)
             }
         }
+    }
+}
+
+/// [`Provenance`] on the wire (both versions): the source as its code.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ProvenanceWire {
+    /// [`Source`] code.
+    pub source: u8,
+    /// See [`Provenance::config_hash`].
+    pub config_hash: u64,
+    /// See [`Provenance::seed`].
+    pub seed: u64,
+    /// See [`Provenance::train_steps`].
+    pub train_steps: u64,
+    /// See [`Provenance::delta_max_pct`].
+    pub delta_max_pct: Option<f32>,
+}
+
+/// The format-v1 header on the wire, fields in wire order (see [`BlobHeader`] for each).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[allow(missing_docs)]
+pub struct HeaderV1 {
+    pub n_turbines: u8,
+    pub input_dim: u8,
+    pub control_interval_s: f32,
+    pub action_mode: u8,
+    pub yaw_min_deg: f32,
+    pub yaw_max_deg: f32,
+    pub yaw_rate_deg_s: f32,
+    pub window_len: u16,
+    pub obs_ranges: [ObsRange; OBS_DIM],
+    pub ws_valid_min_ms: f32,
+    pub ws_valid_max_ms: f32,
+    pub yaw_valid_abs_max_deg: f32,
+    pub provenance: ProvenanceWire,
+}
+
+/// The format-v2 header on the wire, fields in wire order: the kind code first, the dead
+/// band after the yaw rate, otherwise v1's (see [`BlobHeader`] for each).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[allow(missing_docs)]
+pub struct HeaderV2 {
+    pub kind: u8,
+    pub n_turbines: u8,
+    pub input_dim: u8,
+    pub control_interval_s: f32,
+    pub action_mode: u8,
+    pub yaw_min_deg: f32,
+    pub yaw_max_deg: f32,
+    pub yaw_rate_deg_s: f32,
+    pub yaw_deadband_deg: f32,
+    pub window_len: u16,
+    pub obs_ranges: [ObsRange; OBS_DIM],
+    pub ws_valid_min_ms: f32,
+    pub ws_valid_max_ms: f32,
+    pub yaw_valid_abs_max_deg: f32,
+    pub provenance: ProvenanceWire,
+}
+
+impl ProvenanceWire {
+    fn of(p: &Provenance) -> Self {
+        ProvenanceWire {
+            source: p.source.code(),
+            config_hash: p.config_hash,
+            seed: p.seed,
+            train_steps: p.train_steps,
+            delta_max_pct: p.delta_max_pct,
+        }
+    }
+
+    fn decode(&self) -> Result<Provenance, BlobError> {
+        Ok(Provenance {
+            source: Source::from_code(self.source).ok_or(BlobError::UnknownSource(self.source))?,
+            config_hash: self.config_hash,
+            seed: self.seed,
+            train_steps: self.train_steps,
+            delta_max_pct: self.delta_max_pct,
+        })
+    }
+}
+
+impl HeaderV2 {
+    /// The wire form of `h` (what the writer encodes).
+    pub fn of(h: &BlobHeader) -> Self {
+        HeaderV2 {
+            kind: h.kind.code(),
+            n_turbines: h.n_turbines,
+            input_dim: h.input_dim,
+            control_interval_s: h.control_interval_s,
+            action_mode: h.action_mode,
+            yaw_min_deg: h.yaw_min_deg,
+            yaw_max_deg: h.yaw_max_deg,
+            yaw_rate_deg_s: h.yaw_rate_deg_s,
+            yaw_deadband_deg: h.yaw_deadband_deg,
+            window_len: h.window_len,
+            obs_ranges: h.obs_ranges,
+            ws_valid_min_ms: h.ws_valid_min_ms,
+            ws_valid_max_ms: h.ws_valid_max_ms,
+            yaw_valid_abs_max_deg: h.yaw_valid_abs_max_deg,
+            provenance: ProvenanceWire::of(&h.provenance),
+        }
+    }
+
+    /// Typed header; an unknown kind or source code is an error.
+    pub fn decode(&self) -> Result<BlobHeader, BlobError> {
+        Ok(BlobHeader {
+            kind: BlobKind::from_code(self.kind).ok_or(BlobError::UnknownKind(self.kind))?,
+            n_turbines: self.n_turbines,
+            input_dim: self.input_dim,
+            control_interval_s: self.control_interval_s,
+            action_mode: self.action_mode,
+            yaw_min_deg: self.yaw_min_deg,
+            yaw_max_deg: self.yaw_max_deg,
+            yaw_rate_deg_s: self.yaw_rate_deg_s,
+            yaw_deadband_deg: self.yaw_deadband_deg,
+            window_len: self.window_len,
+            obs_ranges: self.obs_ranges,
+            ws_valid_min_ms: self.ws_valid_min_ms,
+            ws_valid_max_ms: self.ws_valid_max_ms,
+            yaw_valid_abs_max_deg: self.yaw_valid_abs_max_deg,
+            provenance: self.provenance.decode()?,
+        })
+    }
+}
+
+impl HeaderV1 {
+    /// The v1 wire form of `h`, if v1 can say it: dead band 0 and the kind a v1 reader
+    /// infers from `input_dim` (for compatibility tests; writers emit v2).
+    pub fn of(h: &BlobHeader) -> Option<Self> {
+        if h.yaw_deadband_deg != 0.0 || BlobKind::infer_v1(h.input_dim) != h.kind {
+            return None;
+        }
+        Some(HeaderV1 {
+            n_turbines: h.n_turbines,
+            input_dim: h.input_dim,
+            control_interval_s: h.control_interval_s,
+            action_mode: h.action_mode,
+            yaw_min_deg: h.yaw_min_deg,
+            yaw_max_deg: h.yaw_max_deg,
+            yaw_rate_deg_s: h.yaw_rate_deg_s,
+            window_len: h.window_len,
+            obs_ranges: h.obs_ranges,
+            ws_valid_min_ms: h.ws_valid_min_ms,
+            ws_valid_max_ms: h.ws_valid_max_ms,
+            yaw_valid_abs_max_deg: h.yaw_valid_abs_max_deg,
+            provenance: ProvenanceWire::of(&h.provenance),
+        })
+    }
+
+    /// Typed header: kind inferred from `input_dim`, dead band 0; an unknown source code is
+    /// an error.
+    pub fn decode(&self) -> Result<BlobHeader, BlobError> {
+        Ok(BlobHeader {
+            kind: BlobKind::infer_v1(self.input_dim),
+            n_turbines: self.n_turbines,
+            input_dim: self.input_dim,
+            control_interval_s: self.control_interval_s,
+            action_mode: self.action_mode,
+            yaw_min_deg: self.yaw_min_deg,
+            yaw_max_deg: self.yaw_max_deg,
+            yaw_rate_deg_s: self.yaw_rate_deg_s,
+            yaw_deadband_deg: 0.0,
+            window_len: self.window_len,
+            obs_ranges: self.obs_ranges,
+            ws_valid_min_ms: self.ws_valid_min_ms,
+            ws_valid_max_ms: self.ws_valid_max_ms,
+            yaw_valid_abs_max_deg: self.yaw_valid_abs_max_deg,
+            provenance: self.provenance.decode()?,
+        })
     }
 }
 
@@ -240,6 +425,10 @@ pub enum BlobError {
     },
     /// Two actors name the same turbine.
     DuplicateTurbine(u8),
+    /// Unknown [`BlobKind`] code (v2 header).
+    UnknownKind(u8),
+    /// Unknown provenance [`Source`] code.
+    UnknownSource(u8),
 }
 
 impl core::error::Error for BlobError {}
@@ -253,7 +442,7 @@ impl fmt::Display for BlobError {
             BlobError::TrailingBytes { extra } => write!(f, "{extra} trailing bytes after the blob"),
             BlobError::BadMagic(m) => write!(f, "bad magic {m:02x?} (not a wakesteer policy blob)"),
             BlobError::UnsupportedVersion(v) => {
-                write!(f, "unsupported format version {v} (this runtime reads {FORMAT_VERSION})")
+                write!(f, "unsupported format version {v} (this runtime reads {FORMAT_V1} and {FORMAT_V2})")
             }
             BlobError::UnsupportedFlags(x) => write!(f, "unsupported flags 0x{x:04x}"),
             BlobError::ChecksumMismatch { stored, computed } => write!(
@@ -284,6 +473,8 @@ impl fmt::Display for BlobError {
                 write!(f, "actor for turbine {turbine}, but the farm has {n_turbines} turbines")
             }
             BlobError::DuplicateTurbine(t) => write!(f, "two actors for turbine {t}"),
+            BlobError::UnknownKind(c) => write!(f, "unknown blob kind {c}"),
+            BlobError::UnknownSource(c) => write!(f, "unknown provenance source {c}"),
         }
     }
 }
@@ -291,6 +482,7 @@ impl fmt::Display for BlobError {
 /// A validated policy: header plus actors whose weights borrow the blob bytes.
 #[derive(Clone, Debug)]
 pub struct Policy<'a> {
+    version: u16,
     header: BlobHeader,
     actors: heapless::Vec<ActorView<'a>, MAX_ACTORS>,
 }
@@ -336,6 +528,26 @@ fn check_header(h: &BlobHeader) -> Result<(), BlobError> {
     if !finite_range(h.yaw_min_deg, h.yaw_max_deg) {
         return Err(BlobError::BadHeader(
             "need finite yaw_min_deg < yaw_max_deg",
+        ));
+    }
+    if !(h.yaw_deadband_deg.is_finite() && h.yaw_deadband_deg >= 0.0) {
+        return Err(BlobError::BadHeader(
+            "yaw_deadband_deg must be finite and >= 0",
+        ));
+    }
+    // A band no target change can leave would freeze the yaw drive for good.
+    let widest_change = match h.mode() {
+        ActionMode::Setpoint => h.yaw_max_deg - h.yaw_min_deg,
+        ActionMode::YawChange => h.yaw_rate_deg_s * h.control_interval_s,
+    };
+    if h.yaw_deadband_deg > 0.0 && h.yaw_deadband_deg >= widest_change {
+        return Err(BlobError::BadHeader(
+            "yaw_deadband_deg must be below the largest target change (yaw range, or rate x interval in yaw-change mode)",
+        ));
+    }
+    if h.kind == BlobKind::YawPolicy && h.input_dim != POLICY_INPUT_DIM {
+        return Err(BlobError::BadHeader(
+            "a yaw policy's networks take the 6-feature observation (input_dim 6)",
         ));
     }
     if h.window_len == 0 {
@@ -403,7 +615,7 @@ impl<'a> Policy<'a> {
             return Err(BlobError::BadMagic(magic));
         }
         let version = le_u16(bytes, 4);
-        if version != FORMAT_VERSION {
+        if version != FORMAT_V1 && version != FORMAT_V2 {
             return Err(BlobError::UnsupportedVersion(version));
         }
         let flags = le_u16(bytes, 6);
@@ -428,12 +640,19 @@ impl<'a> Policy<'a> {
             return Err(BlobError::ChecksumMismatch { stored, computed });
         }
         let body = covered.get(PREAMBLE_LEN..).unwrap_or(&[]);
-        Self::parse_body(bytes, body)
+        Self::parse_body(version, bytes, body)
     }
 
-    fn parse_body(blob: &'a [u8], body: &'a [u8]) -> Result<Policy<'a>, BlobError> {
-        let (header, rest) =
-            postcard::take_from_bytes::<BlobHeader>(body).map_err(BlobError::Decode)?;
+    fn parse_body(version: u16, blob: &'a [u8], body: &'a [u8]) -> Result<Policy<'a>, BlobError> {
+        let (header, rest) = if version == FORMAT_V1 {
+            let (h, rest) =
+                postcard::take_from_bytes::<HeaderV1>(body).map_err(BlobError::Decode)?;
+            (h.decode()?, rest)
+        } else {
+            let (h, rest) =
+                postcard::take_from_bytes::<HeaderV2>(body).map_err(BlobError::Decode)?;
+            (h.decode()?, rest)
+        };
         check_header(&header)?;
         let (n_actors, mut rest) =
             postcard::take_from_bytes::<u32>(rest).map_err(BlobError::Decode)?;
@@ -504,7 +723,11 @@ impl<'a> Policy<'a> {
         if !rest.is_empty() {
             return Err(BlobError::BodyTrailingBytes(rest.len()));
         }
-        Ok(Policy { header, actors })
+        Ok(Policy {
+            version,
+            header,
+            actors,
+        })
     }
 
     fn check_layer(
@@ -575,6 +798,16 @@ impl<'a> Policy<'a> {
             weights,
             bias,
         })
+    }
+
+    /// The format version the blob was written in ([`FORMAT_V1`] or [`FORMAT_V2`]).
+    pub fn format_version(&self) -> u16 {
+        self.version
+    }
+
+    /// What the blob is (stored in v2, inferred for v1).
+    pub fn kind(&self) -> BlobKind {
+        self.header.kind
     }
 
     /// Controller settings shared by all actors.

@@ -5,10 +5,18 @@
 //! from the previous command (up to one f32 rounding). Invalid samples never reach the
 //! network: the command then moves toward zero offset at the rate limit, flagged
 //! [`Status::SensorFault`], and normal control resumes with the next valid sample.
+//!
+//! Yaw path per interval: target from the action ([`BlobHeader::yaw_target_deg`]), the
+//! header's dead band ([`YawDeadBand`]: hold, or chase the target), then the rate limit and
+//! the yaw range. A fault bypasses the dead band: the safe state (zero offset) takes
+//! precedence over chatter, so the command returns toward 0 at the rate limit as without a
+//! band, and the dead band starts afresh (not yawing) when control resumes.
 
 use crate::actor::ActorView;
-use crate::blob::{BlobHeader, Policy};
+use crate::blob::{BlobHeader, Policy, POLICY_INPUT_DIM};
+use crate::kind::BlobKind;
 use crate::observation::ObservationWindows;
+use crate::yaw_deadband::YawDeadBand;
 
 /// One SCADA sample per control interval.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -52,8 +60,11 @@ pub struct YawCommand {
 pub enum ControllerError {
     /// The blob has no actor for this turbine.
     UnknownTurbine(u8),
-    /// The blob's networks do not take the 6-feature observation (not a yaw policy).
+    /// The blob is not a yaw policy (a DEL surrogate, say), or its networks do not take
+    /// the 6-feature observation the controller reads.
     NotAPolicy {
+        /// The blob's kind.
+        kind: BlobKind,
         /// The blob's input_dim.
         input_dim: u8,
     },
@@ -67,10 +78,10 @@ impl core::fmt::Display for ControllerError {
             ControllerError::UnknownTurbine(t) => {
                 write!(f, "the policy has no actor for turbine {t}")
             }
-            ControllerError::NotAPolicy { input_dim } => {
+            ControllerError::NotAPolicy { kind, input_dim } => {
                 write!(
                     f,
-                    "the blob's networks take {input_dim} inputs, a yaw policy takes 6"
+                    "not a yaw policy: the blob is a {kind:?} whose networks take {input_dim} inputs (a yaw policy takes 6)"
                 )
             }
         }
@@ -84,11 +95,21 @@ pub struct Controller<'a> {
     header: BlobHeader,
     windows: ObservationWindows,
     command_deg: f32,
+    deadband: YawDeadBand,
 }
 
 impl<'a> Controller<'a> {
     /// Controller for `turbine`, starting at zero yaw offset (clamped into the yaw range).
+    /// Anything but a yaw policy of the 6-feature observation is refused
+    /// ([`ControllerError::NotAPolicy`]) before the turbine is looked up.
     pub fn new(policy: &Policy<'a>, turbine: u8) -> Result<Self, ControllerError> {
+        let h = policy.header();
+        if h.kind != BlobKind::YawPolicy || h.input_dim != POLICY_INPUT_DIM {
+            return Err(ControllerError::NotAPolicy {
+                kind: h.kind,
+                input_dim: h.input_dim,
+            });
+        }
         let actor = policy
             .actor(turbine)
             .ok_or(ControllerError::UnknownTurbine(turbine))?
@@ -100,6 +121,7 @@ impl<'a> Controller<'a> {
             windows: ObservationWindows::new(header.window_len as usize),
             header,
             command_deg,
+            deadband: YawDeadBand::default(),
         })
     }
 
@@ -108,9 +130,15 @@ impl<'a> Controller<'a> {
         self.command_deg
     }
 
-    /// Back to the initial state (zero offset, empty windows).
+    /// True while the dead band lets the drive chase a target (always false with band 0).
+    pub fn is_yawing(&self) -> bool {
+        self.deadband.is_yawing()
+    }
+
+    /// Back to the initial state (zero offset, empty windows, not yawing).
     pub fn reset(&mut self) {
         self.windows.clear();
+        self.deadband.reset();
         self.command_deg = clamp(0.0, self.header.yaw_min_deg, self.header.yaw_max_deg);
     }
 
@@ -173,8 +201,19 @@ impl<'a> Controller<'a> {
                 (target, status, a)
             }
         };
-        let delta = clamp(target - self.command_deg, -max_step, max_step);
+        let faulted = matches!(status, Status::SensorFault | Status::NetworkFault);
+        let chase = if faulted {
+            self.deadband.reset();
+            target
+        } else {
+            self.deadband
+                .target(target, self.command_deg, h.yaw_deadband_deg)
+        };
+        let delta = clamp(chase - self.command_deg, -max_step, max_step);
         self.command_deg = clamp(self.command_deg + delta, h.yaw_min_deg, h.yaw_max_deg);
+        if !faulted {
+            self.deadband.reached(self.command_deg, chase);
+        }
         YawCommand {
             yaw_offset_deg: self.command_deg,
             status,

@@ -5,9 +5,11 @@
 //!
 //! Data flow on the turbine, once per control interval:
 //! SCADA sample -> validity check -> sliding means ([`observation`]) -> scaling to [-1, 1]
-//! -> deterministic actor ([`actor`]) -> setpoint -> yaw range and rate limit ([`controller`]).
+//! -> deterministic actor ([`actor`]) -> setpoint -> dead band ([`yaw_deadband`]) -> yaw
+//! range and rate limit ([`controller`]).
 //!
-//! The blob format is documented in `docs/blob-format.md`; its schema types live in [`blob`].
+//! The blob format (v2, and v1 still read) is documented in `docs/blob-format.md`; its
+//! schema types live in [`blob`], its kind and provenance codes in [`kind`].
 //! All arithmetic is plain f32 `+ - * /` plus `libm`, in one fixed order, so the host and a
 //! Cortex-M4F compute the same bits.
 #![no_std]
@@ -20,12 +22,16 @@ compile_error!("wakesteer-runtime reads little-endian f32 weights in place; big-
 pub mod actor;
 pub mod blob;
 pub mod controller;
+pub mod kind;
 pub mod observation;
+pub mod yaw_deadband;
 
 pub use actor::{Activation, ActorView, LayerView};
-pub use blob::{BlobError, BlobHeader, Policy, FORMAT_VERSION, MAGIC};
+pub use blob::{BlobError, BlobHeader, Policy, FORMAT_V1, FORMAT_V2, FORMAT_VERSION, MAGIC};
 pub use controller::{Controller, ControllerError, ScadaSample, Status, YawCommand};
+pub use kind::{BlobKind, Source};
 pub use observation::{ObsRange, ObservationWindows, OBS_DIM};
+pub use yaw_deadband::YawDeadBand;
 
 /// Largest layer width the runtime is compiled for (the paper's actor is 6-256-256-1).
 pub const MAX_WIDTH: usize = 256;

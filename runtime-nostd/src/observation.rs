@@ -27,6 +27,8 @@ pub struct ObsRange {
 
 impl ObsRange {
     /// `2 (x - lo) / (hi - lo) - 1`, clamped to [-1, 1]. NaN stays NaN (callers never pass it).
+    // Explicit comparisons rather than `f32::clamp`: no assertion (panic path) to prove away.
+    #[allow(clippy::manual_clamp)]
     #[inline]
     pub fn scale(&self, x: f32) -> f32 {
         let s = 2.0 * (x - self.lo) / (self.hi - self.lo) - 1.0;

@@ -476,7 +476,7 @@ fn export_blob<'py>(
         });
     }
     let provenance = Provenance {
-        source: 3,
+        source: wakesteer_export::Source::External,
         config_hash: 0,
         seed,
         train_steps,

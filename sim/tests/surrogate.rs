@@ -114,7 +114,7 @@ fn picker_surrogate(inputs: usize, members: usize) -> DelSurrogate {
         paper_header, Activation, ActorSpec, LayerSpec, PolicySpec, Provenance,
     };
     let provenance = Provenance {
-        source: 2,
+        source: wakesteer_export::Source::SurrogateFit,
         config_hash: 0,
         seed: 0,
         train_steps: 0,
@@ -122,6 +122,7 @@ fn picker_surrogate(inputs: usize, members: usize) -> DelSurrogate {
     };
     let mut header = paper_header(members as u8, 1, provenance);
     header.input_dim = inputs as u8;
+    header.kind = wakesteer_export::BlobKind::DelSurrogate;
     let actors = (0..members)
         .map(|m| ActorSpec {
             turbine: m as u8,

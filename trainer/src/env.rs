@@ -220,7 +220,7 @@ impl FarmEnv {
         let header = header_for(
             cfg,
             Provenance {
-                source: 1,
+                source: wakesteer_export::Source::Trained,
                 config_hash: 0,
                 seed: 0,
                 train_steps: 0,

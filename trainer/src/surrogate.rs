@@ -448,7 +448,7 @@ pub fn fit(
         })
         .collect();
     let provenance = Provenance {
-        source: 2,
+        source: wakesteer_export::Source::SurrogateFit,
         config_hash: wakesteer_export::fnv1a64(format!("{cfg:?}").as_bytes()),
         seed: cfg.seed,
         train_steps: cfg.epochs as u64,
@@ -456,6 +456,7 @@ pub fn fit(
     };
     let mut header_blob = paper_header(n_members as u8, 1, provenance);
     header_blob.input_dim = ni as u8;
+    header_blob.kind = wakesteer_export::BlobKind::DelSurrogate;
     let spec = PolicySpec {
         header: header_blob,
         actors,

@@ -35,7 +35,7 @@ pub fn config_hash(cfg: &Config) -> u64 {
 
 fn write_policy(cfg: &Config, learners: &[Sac], steps: usize, path: &Path) -> Result<()> {
     let provenance = Provenance {
-        source: 1,
+        source: wakesteer_export::Source::Trained,
         config_hash: config_hash(cfg),
         seed: cfg.train.seed,
         train_steps: steps as u64,

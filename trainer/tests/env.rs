@@ -43,7 +43,7 @@ fn observations_match_the_runtime_controller_bit_for_bit() {
     spec.header = header_for(
         &cfg,
         Provenance {
-            source: 1,
+            source: wakesteer_export::Source::Trained,
             config_hash: 0,
             seed: 5,
             train_steps: 0,

@@ -22,7 +22,7 @@ fn eval_reports_both_estimators_and_the_real_controller_status() {
     spec.header = header_for(
         &cfg.env,
         Provenance {
-            source: 1,
+            source: wakesteer_export::Source::Trained,
             config_hash: 0,
             seed: 3,
             train_steps: 0,

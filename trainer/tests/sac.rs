@@ -112,7 +112,7 @@ fn exported_actor_matches_tch_and_the_runtime() {
         1,
         10,
         Provenance {
-            source: 1,
+            source: wakesteer_export::Source::Trained,
             config_hash: 0,
             seed: 7,
             train_steps: 0,

@@ -13,7 +13,7 @@
 use crate::sensors::SectorInputs;
 use std::path::{Path, PathBuf};
 use wakesteer_export::AlignedBytes;
-use wakesteer_runtime::{Activation, ActorView, BlobError, LayerView, Policy};
+use wakesteer_runtime::{Activation, ActorView, BlobError, BlobKind, LayerView, Policy};
 
 /// Inputs: ws left, right, top, bottom (m/s), TI left, right, top, bottom, yaw (deg), the
 /// farm's ambient (free-stream) hub-height wind speed (m/s) and TI, and the std of
@@ -156,6 +156,12 @@ impl DelSurrogate {
     pub fn from_aligned(bytes: AlignedBytes) -> Result<Self, SurrogateError> {
         let p = Policy::from_bytes(bytes.as_bytes())
             .map_err(|source| SurrogateError::Blob { path: None, source })?;
+        if p.kind() != BlobKind::DelSurrogate {
+            return Err(SurrogateError::NotASurrogate {
+                path: None,
+                reason: format!("the blob is a {:?}", p.kind()),
+            });
+        }
         let input_dim = p.header().input_dim as usize;
         let outputs_one = p
             .actors()

@@ -8,7 +8,7 @@
 //! Run: `cargo run -p wakesteer-tests --example v1_fixtures -- tests/fixtures/v1`.
 
 use std::path::{Path, PathBuf};
-use wakesteer_export::{build_blob, synthetic, trace, ActionMode};
+use wakesteer_export::{encode_v1_unchecked, synthetic, trace, ActionMode};
 use wakesteer_tests::{host_commands, write_command_bits, FIXTURE_TRACE_SAMPLES};
 
 fn main() {
@@ -22,11 +22,20 @@ fn main() {
     yaw_change.header.yaw_min_deg = -12.0;
     yaw_change.header.yaw_max_deg = 25.0;
     yaw_change.header.window_len = 8;
-    for (name, spec) in [("small-setpoint", &setpoint), ("small-yaw-change", &yaw_change)] {
-        let blob = build_blob(spec).expect("valid blob");
+    for (name, spec) in [
+        ("small-setpoint", &setpoint),
+        ("small-yaw-change", &yaw_change),
+    ] {
+        // Since format v2 the v1 writer is `encode_v1_unchecked` (it reproduces the committed
+        // blobs byte for byte, `tests/tests/v1_compat.rs`); at 7c81492 it was `build_blob`.
+        let blob = encode_v1_unchecked(spec).expect("valid blob");
         std::fs::write(dir.join(format!("{name}.bin")), &blob).unwrap();
         let cmds = host_commands(&blob, &tr);
-        std::fs::write(dir.join(format!("{name}.commands")), write_command_bits(3, &cmds)).unwrap();
+        std::fs::write(
+            dir.join(format!("{name}.commands")),
+            write_command_bits(3, &cmds),
+        )
+        .unwrap();
     }
     let shipped = std::fs::read(repo.join("reports/paper/policies/dmax-20.bin")).unwrap();
     let cmds = host_commands(&shipped, &tr);

@@ -25,6 +25,8 @@ pub mod code {
     pub const BAD_TRACE: u32 = 3;
     /// The policy has no actor for a trace column.
     pub const NO_ACTOR: u32 = 4;
+    /// The blob is valid but not a yaw policy (a DEL surrogate, say).
+    pub const NOT_A_POLICY: u32 = 5;
 }
 
 /// Stop QEMU with `code` (semihosting SYS_EXIT_EXTENDED, ADP_Stopped_ApplicationExit).

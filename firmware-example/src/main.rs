@@ -9,7 +9,7 @@ use cortex_m_rt::entry;
 use cortex_m_semihosting::hio;
 use panic_semihosting as _;
 use wakesteer_firmware_example::{code, exit, Trace, POLICY, TRACE};
-use wakesteer_runtime::{Controller, Policy, MAX_ACTORS};
+use wakesteer_runtime::{Controller, ControllerError, Policy, MAX_ACTORS};
 
 /// Output buffer: semihosting calls are slow, so lines are written in batches.
 struct Out {
@@ -89,6 +89,11 @@ fn main() -> ! {
     for t in 0..trace.n_turbines.min(MAX_ACTORS) {
         match Controller::new(&policy, t as u8) {
             Ok(c) => ctrls[t] = Some(c),
+            Err(ControllerError::NotAPolicy { .. }) => {
+                out.str("ERROR not a yaw policy\n");
+                out.flush();
+                exit(code::NOT_A_POLICY)
+            }
             Err(_) => {
                 out.str("ERROR no actor for a trace column\n");
                 out.flush();

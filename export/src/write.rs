@@ -144,3 +144,63 @@ fn encode(spec: &PolicySpec, version: u16, header: &[u8]) -> Result<Vec<u8>, Exp
     out.extend_from_slice(&crc.to_le_bytes());
     Ok(out)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::synthetic::synthetic_policy;
+    use wakesteer_runtime::{BlobKind, Source};
+
+    fn f32_at(b: &[u8], at: usize) -> f32 {
+        f32::from_le_bytes([b[at], b[at + 1], b[at + 2], b[at + 3]])
+    }
+
+    /// The offsets `docs/blob-format.md` gives for v2 and v1 are where the writers put them.
+    #[test]
+    fn header_fields_sit_at_the_documented_offsets() {
+        let mut spec = synthetic_policy(1, 2, &[4]);
+        spec.header.yaw_deadband_deg = 0.75;
+        spec.header.window_len = 17;
+        spec.header.provenance.source = Source::External;
+        let v2 = build_blob(&spec).unwrap();
+        assert_eq!(u16::from_le_bytes([v2[4], v2[5]]), 2);
+        assert_eq!(v2[12], BlobKind::YawPolicy as u8);
+        assert_eq!((v2[13], v2[14]), (2, 6));
+        assert_eq!(f32_at(&v2, 15), 10.0);
+        assert_eq!(f32_at(&v2, 28), 0.25);
+        assert_eq!(f32_at(&v2, 32), 0.75);
+        assert_eq!(v2[36], 17);
+        assert_eq!(f32_at(&v2, 93), 90.0);
+        assert_eq!(v2[97], 3);
+
+        spec.header.yaw_deadband_deg = 0.0;
+        let v1 = encode_v1_unchecked(&spec).unwrap();
+        assert_eq!(u16::from_le_bytes([v1[4], v1[5]]), 1);
+        assert_eq!((v1[12], v1[13]), (2, 6));
+        assert_eq!(f32_at(&v1, 27), 0.25);
+        assert_eq!(v1[31], 17);
+        assert_eq!(f32_at(&v1, 88), 90.0);
+        assert_eq!(v1[92], 3);
+        let a = AlignedBytes::new(&v1);
+        let p = Policy::from_bytes(a.as_bytes()).unwrap();
+        assert_eq!(p.format_version(), 1);
+        assert_eq!(p.header(), &spec.header, "v1 round trip");
+    }
+
+    #[test]
+    fn the_summary_says_version_kind_dead_band_and_source() {
+        let mut spec = synthetic_policy(1, 1, &[4]);
+        spec.header.yaw_deadband_deg = 1.5;
+        let b = build_blob(&spec).unwrap();
+        let a = AlignedBytes::new(&b);
+        let s = crate::summary(&Policy::from_bytes(a.as_bytes()).unwrap(), b.len());
+        for want in [
+            "blob v2",
+            "YawPolicy",
+            "dead band      1.5 deg",
+            "synthetic",
+        ] {
+            assert!(s.contains(want), "{want:?} missing from\n{s}");
+        }
+    }
+}

@@ -98,3 +98,25 @@ fn every_shipped_blob_is_accepted_by_its_reader_and_refused_by_the_other() {
         .iter()
         .any(|f| f.ends_with("sim/data/del_surrogate.bin")));
 }
+
+/// The controller goes by the kind, not only the shape: a v2 DEL surrogate with six inputs
+/// is refused as not a policy, and the surrogate reader refuses it by its input count.
+#[test]
+fn a_six_input_surrogate_is_refused_by_the_controller_by_its_kind() {
+    let mut spec = wakesteer_tests::small_policy_spec(4);
+    spec.header.kind = BlobKind::DelSurrogate;
+    let blob = build_blob(&spec).unwrap();
+    let a = AlignedBytes::new(&blob);
+    let p = Policy::from_bytes(a.as_bytes()).unwrap();
+    assert_eq!(
+        Controller::new(&p, 0).err(),
+        Some(ControllerError::NotAPolicy {
+            kind: BlobKind::DelSurrogate,
+            input_dim: 6
+        })
+    );
+    assert!(matches!(
+        DelSurrogate::from_aligned(a.clone()),
+        Err(SurrogateError::NotASurrogate { .. })
+    ));
+}

@@ -16,7 +16,7 @@ use crate::reward::{reward, Reward};
 use std::sync::Arc;
 use wakesteer_export::runtime::blob::BlobHeader;
 use wakesteer_export::runtime::observation::wrap_180;
-use wakesteer_export::runtime::{ObservationWindows, OBS_DIM};
+use wakesteer_export::runtime::{ObservationWindows, YawDeadBand, OBS_DIM};
 use wakesteer_export::{paper_header, Provenance};
 use wakesteer_sim::loads::surrogate::DelSurrogate;
 use wakesteer_sim::loads::FarmLoads;
@@ -30,6 +30,7 @@ pub fn header_for(cfg: &EnvConfig, provenance: Provenance) -> BlobHeader {
     h.yaw_max_deg = cfg.yaw_limit_deg as f32;
     h.yaw_rate_deg_s = cfg.yaw_rate_deg_s as f32;
     h.action_mode = cfg.action_mode as u8;
+    h.yaw_deadband_deg = cfg.yaw_deadband_deg as f32;
     h.obs_ranges[4] = wakesteer_export::ObsRange {
         lo: -cfg.yaw_limit_deg as f32,
         hi: cfg.yaw_limit_deg as f32,
@@ -189,6 +190,9 @@ pub struct FarmEnv {
     steps_since_reset: usize,
     spin_up_steps: usize,
     last_obs: Vec<[f32; OBS_DIM]>,
+    /// The runtime's yaw dead band per agent turbine (`header.yaw_deadband_deg`), so the
+    /// actions move the yaw as the turbine's controller would.
+    deadbands: Vec<YawDeadBand>,
 }
 
 impl FarmEnv {
@@ -250,6 +254,7 @@ impl FarmEnv {
             steps_since_reset: 0,
             spin_up_steps: 0,
             last_obs: vec![[0.0; OBS_DIM]; n],
+            deadbands: vec![YawDeadBand::default(); n],
         }
     }
 
@@ -379,6 +384,9 @@ impl FarmEnv {
         for w in &mut self.windows {
             w.clear();
         }
+        for d in &mut self.deadbands {
+            d.reset();
+        }
         self.steps_since_reset = 0;
         for _ in 0..self.cfg.warmup_steps.saturating_sub(1) {
             self.advance();
@@ -397,12 +405,31 @@ impl FarmEnv {
         )
     }
 
-    /// One control interval with one action per agent.
+    /// One control interval with one action per agent. With a yaw dead band (header
+    /// `yaw_deadband_deg` > 0) each turbine's setpoint goes through the runtime's
+    /// [`YawDeadBand`] from the yaw the drive is at, exactly as the controller decides on the
+    /// turbine; with none, the setpoint is the action's target, as before.
     pub fn step(&mut self, actions: &[f32]) -> Result<StepResult, EnvError> {
+        let band = self.header.yaw_deadband_deg;
         let setpoints: Vec<f64> = (0..self.cfg.n_turbines)
-            .map(|i| self.setpoint(i, actions.get(i).copied().unwrap_or(0.0)))
+            .map(|i| {
+                let target = self.setpoint(i, actions.get(i).copied().unwrap_or(0.0));
+                if band > 0.0 {
+                    let now = self.agents.turbines()[i].actuator.yaw_deg as f32;
+                    self.deadbands[i].target(target as f32, now, band) as f64
+                } else {
+                    target
+                }
+            })
             .collect();
-        self.step_setpoints(&setpoints)
+        let result = self.step_setpoints(&setpoints)?;
+        if band > 0.0 {
+            for (i, d) in self.deadbands.iter_mut().enumerate() {
+                let reached = self.agents.turbines()[i].actuator.yaw_deg as f32;
+                d.reached(reached, setpoints[i] as f32);
+            }
+        }
+        Ok(result)
     }
 
     /// One control interval with yaw-offset setpoints (deg) for the agents' farm (evaluation

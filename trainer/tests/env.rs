@@ -171,6 +171,7 @@ fn a_non_finite_del_estimate_is_an_error_not_a_zero_penalty() {
     // A 9-1-1 "surrogate" whose output overflows f32 to infinity for any real inflow.
     let mut spec: PolicySpec = synthetic::synthetic_policy(1, 1, &[1]);
     spec.header.input_dim = 9;
+    spec.header.kind = wakesteer_export::BlobKind::DelSurrogate;
     spec.actors = vec![ActorSpec {
         turbine: 0,
         layers: vec![
@@ -247,4 +248,110 @@ fn environment_and_controller_share_the_action_mapping_for_an_asymmetric_range()
             assert!(cmd.yaw_offset_deg >= -10.0 && cmd.yaw_offset_deg <= 30.0);
         }
     }
+}
+
+/// With a yaw dead band the environment moves each turbine's yaw as the runtime's dead band
+/// and rate limit would command it, from the same targets: the yaw at the end of every
+/// interval equals the reference command (the runtime's `YawDeadBand`, rate step, range
+/// clamp) within the dead band's reach tolerance; and jittering actions inside the band
+/// never reverse the yaw, where without the band they chatter.
+#[test]
+fn the_dead_band_moves_the_yaw_as_the_turbine_would() {
+    use wakesteer_export::runtime::YawDeadBand;
+    let (mut cfg, turb, models, sur) = parts();
+    cfg.yaw_deadband_deg = 2.0;
+    let mut env = FarmEnv::new(&cfg, turb.clone(), models.clone(), sur.clone());
+    env.reset();
+    let header = header_for(
+        &cfg,
+        Provenance {
+            source: wakesteer_export::Source::Trained,
+            config_hash: 0,
+            seed: 0,
+            train_steps: 0,
+            delta_max_pct: None,
+        },
+    );
+    assert_eq!(header.yaw_deadband_deg, 2.0);
+    let max_step = header.yaw_rate_deg_s * header.control_interval_s;
+    let mut reference = [0.0f32; 3];
+    let mut db = [YawDeadBand::default(); 3];
+    // A slow swing with jitter: the targets wander +-1 deg around a level that steps.
+    let mut rng_state = 7u32;
+    let mut jitter = || {
+        rng_state = rng_state
+            .wrapping_mul(1_664_525)
+            .wrapping_add(1_013_904_223);
+        (rng_state >> 8) as f32 / (1u32 << 24) as f32 * 2.0 - 1.0
+    };
+    let mut yaws: Vec<[f64; 3]> = Vec::new();
+    for k in 0..60 {
+        let level = if k < 30 { 0.3f32 } else { -0.2 };
+        let actions: Vec<f32> = (0..3).map(|_| level + 0.03 * jitter()).collect();
+        env.step(&actions).unwrap();
+        let now: Vec<f64> = env
+            .agents_farm()
+            .turbines()
+            .iter()
+            .map(|t| t.actuator.yaw_deg)
+            .collect();
+        for t in 0..3 {
+            let target = header.yaw_target_deg(actions[t], reference[t]);
+            let chase = db[t].target(target, reference[t], header.yaw_deadband_deg);
+            let step = (chase - reference[t]).clamp(-max_step, max_step);
+            reference[t] = (reference[t] + step).clamp(header.yaw_min_deg, header.yaw_max_deg);
+            db[t].reached(reference[t], chase);
+            assert!(
+                (now[t] - reference[t] as f64).abs() < 1e-3,
+                "step {k} turbine {t}: environment {} vs runtime {}",
+                now[t],
+                reference[t]
+            );
+        }
+        yaws.push([now[0], now[1], now[2]]);
+    }
+    let reversals = |ys: &[[f64; 3]], t: usize| {
+        let moves: Vec<f64> = ys
+            .windows(2)
+            .map(|w| w[1][t] - w[0][t])
+            .filter(|d| d.abs() > 1e-6)
+            .collect();
+        moves.windows(2).filter(|m| m[0] * m[1] < 0.0).count()
+    };
+    // One reversal at most per turbine: the level's change at step 30.
+    for t in 0..3 {
+        assert!(
+            reversals(&yaws, t) <= 1,
+            "turbine {t}: {}",
+            reversals(&yaws, t)
+        );
+    }
+    // The same actions without a band chatter.
+    cfg.yaw_deadband_deg = 0.0;
+    let mut env = FarmEnv::new(&cfg, turb, models, sur);
+    env.reset();
+    let mut rng_state = 7u32;
+    let mut jitter = || {
+        rng_state = rng_state
+            .wrapping_mul(1_664_525)
+            .wrapping_add(1_013_904_223);
+        (rng_state >> 8) as f32 / (1u32 << 24) as f32 * 2.0 - 1.0
+    };
+    let mut free: Vec<[f64; 3]> = Vec::new();
+    for k in 0..60 {
+        let level = if k < 30 { 0.3f32 } else { -0.2 };
+        let actions: Vec<f32> = (0..3).map(|_| level + 0.03 * jitter()).collect();
+        env.step(&actions).unwrap();
+        let t = env.agents_farm().turbines();
+        free.push([
+            t[0].actuator.yaw_deg,
+            t[1].actuator.yaw_deg,
+            t[2].actuator.yaw_deg,
+        ]);
+    }
+    assert!(
+        reversals(&free, 0) >= 5,
+        "no chatter without the band: {}",
+        reversals(&free, 0)
+    );
 }

@@ -3,8 +3,10 @@
 //!
 //! The parameters are the agents' stacked tensors (one per layer for all agents, see
 //! `sac.rs`), so one step is a handful of in-place element-wise operations per layer, as in
-//! PyTorch's single-tensor Adam: `m.lerp_(g, 1 - b1)`, `v = b2 v + (1 - b2) g^2`,
-//! `p -= lr / c1 * m / (sqrt(v) / sqrt(c2) + eps)`.
+//! PyTorch's single-tensor Adam: `m.lerp_(g, 1 - b1)`, `v.lerp_(g^2, 1 - b2)`, and
+//! `p -= lr / c1 * m / (sqrt(v) / sqrt(c2) + eps)`, written as
+//! `p += m / ((sqrt(v) + eps sqrt(c2)) / (-lr sqrt(c2) / c1))` (the same quantity, seven
+//! passes over the tensors instead of nine).
 
 use tch::Tensor;
 
@@ -51,7 +53,7 @@ impl Adam {
         self.t += 1;
         let c1 = 1.0 - Self::B1.powi(self.t as i32);
         let c2_sqrt = (1.0 - Self::B2.powi(self.t as i32)).sqrt();
-        let step = self.lr / c1;
+        let scale = -self.lr * c2_sqrt / c1;
         tch::no_grad(|| {
             for ((x, m), v) in self.vars.iter_mut().zip(&mut self.m).zip(&mut self.v) {
                 let g = x.grad();
@@ -59,12 +61,11 @@ impl Adam {
                     continue;
                 }
                 let _ = m.lerp_(&g, 1.0 - Self::B1);
-                let _ = v.g_mul_scalar_(Self::B2);
-                let _ = v.addcmul_(&(&g * (1.0 - Self::B2)), &g);
+                let _ = v.lerp_(&g.square(), 1.0 - Self::B2);
                 let mut denom = v.sqrt();
-                let _ = denom.g_div_scalar_(c2_sqrt);
-                let _ = denom.g_add_scalar_(Self::EPS);
-                let _ = x.addcdiv_(&(&*m * -step), &denom);
+                let _ = denom.g_add_scalar_(Self::EPS * c2_sqrt);
+                let _ = denom.g_div_scalar_(scale);
+                let _ = x.addcdiv_(&*m, &denom);
             }
         });
     }

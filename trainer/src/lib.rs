@@ -51,3 +51,57 @@ pub fn portable_kernels() {
         std::env::set_var("MKL_CBWR", "AVX2");
     }
 }
+
+/// Keep libtorch's freed tensors in the process's heap instead of handing them back to the
+/// kernel: glibc serves blocks over 128 KiB (a 256 x 256 f32 activation is 256 KiB) with
+/// `mmap` and trims the heap top on free, so every such tensor of every update page-faults
+/// its memory in afresh. Measured here: 6 products of 256^3 took 2.76 ms with the defaults
+/// and 2.07 ms with the heap kept, one update of three agents 43.9 ms and 37.5 ms. Call it
+/// first thing in `main`; memory use grows by at most the largest working set, which is
+/// reused.
+pub fn keep_freed_tensors_in_the_heap() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    // SAFETY: mallopt only changes glibc's allocation thresholds; it is called before any
+    // other thread exists.
+    unsafe {
+        libc::mallopt(libc::M_MMAP_THRESHOLD, 256 << 20);
+        libc::mallopt(libc::M_TRIM_THRESHOLD, 1 << 30);
+        libc::mallopt(libc::M_TOP_PAD, 64 << 20);
+    }
+}
+
+/// libgomp's spin count for the trainer's process, unless the user set `GOMP_SPINCOUNT` or
+/// `OMP_WAIT_POLICY`. libtorch's OpenMP threads spin after every parallel region (the
+/// default is 300,000 spins) before they sleep; after each batched update they then spin on
+/// the cores the environment workers need next. 20,000 spins keep the update's back-to-back
+/// products warm and let the workers have the cores: measured here (`trainer bench
+/// --native-child`, paper config, one run each) 364 environment steps/s with the default,
+/// 438 and 472 with 20,000, 296 with `OMP_WAIT_POLICY=PASSIVE`.
+pub const GOMP_SPINCOUNT: &str = "20000";
+
+/// libgomp reads its settings when libtorch is loaded, before `main`: so `main` sets
+/// [`GOMP_SPINCOUNT`] and replaces the process with itself, once (a marker variable stops a
+/// second time). Returns only if nothing had to change or the exec failed (then the run goes
+/// on with libgomp's defaults, which changes speed, never results).
+pub fn tune_openmp() {
+    if std::env::var_os("GOMP_SPINCOUNT").is_some()
+        || std::env::var_os("OMP_WAIT_POLICY").is_some()
+        || std::env::var_os("WAKESTEER_OPENMP_TUNED").is_some()
+    {
+        return;
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::process::CommandExt;
+        if let Ok(exe) = std::env::current_exe() {
+            let err = std::process::Command::new(exe)
+                .args(std::env::args_os().skip(1))
+                .env("GOMP_SPINCOUNT", GOMP_SPINCOUNT)
+                .env("WAKESTEER_OPENMP_TUNED", "1")
+                .exec();
+            eprintln!(
+                "warning: could not restart with GOMP_SPINCOUNT set ({err}); libgomp defaults"
+            );
+        }
+    }
+}

@@ -718,7 +718,9 @@ fn resolve_run(run: Option<PathBuf>) -> anyhow::Result<PathBuf> {
 }
 
 fn main() -> ExitCode {
+    wakesteer_trainer::tune_openmp();
     wakesteer_trainer::portable_kernels();
+    wakesteer_trainer::keep_freed_tensors_in_the_heap();
     match run(Cli::parse()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

@@ -302,6 +302,12 @@ pub struct LagrangianConfig {
     /// Environment steps before the multiplier starts to move (default: `sac.learning_starts`
     /// when 0).
     pub warmup_steps: usize,
+    /// Discount of the cost critics (0: `sac.gamma`). Delta is already a 10-minute window,
+    /// and a critic's estimate grows by about one step's cost per 1/tau updates through its
+    /// Polyak target, so with gamma 0.99 (horizon 100) the paper's 10,000 updates leave it at
+    /// a third of its value (`reports/pilots/lagrangian-d20`); 0.95 (horizon 20) converges
+    /// within the run.
+    pub cost_gamma: f64,
 }
 
 impl Default for LagrangianConfig {
@@ -315,6 +321,7 @@ impl Default for LagrangianConfig {
             lambda_max: 50.0,
             cost_ema: 0.9,
             warmup_steps: 0,
+            cost_gamma: 0.0,
         }
     }
 }
@@ -461,6 +468,12 @@ impl Config {
             return Err(Error::Config(format!(
                 "config: lagrangian.cost_target = {}: expected > 0 (a fraction of Delta_max, e.g. 0.85)",
                 l.cost_target
+            )));
+        }
+        if !(0.0..1.0).contains(&l.cost_gamma) {
+            return Err(Error::Config(format!(
+                "config: lagrangian.cost_gamma = {}: expected [0, 1) (0: sac.gamma)",
+                l.cost_gamma
             )));
         }
         if !(0.0..1.0).contains(&l.cost_ema) {

@@ -204,12 +204,14 @@ pub struct Agents {
     alpha_opt: Option<Adam>,
     target_entropy: f64,
     updates: i64,
+    cost_gamma: f64,
 }
 
 impl Agents {
     /// `n` learners for `obs_dim` observations and one action each; `cost_critics` adds a
-    /// twin cost critic per agent (the Lagrangian method). Initialised from torch's global
-    /// generator (seed it first).
+    /// twin cost critic per agent (the Lagrangian method), discounted by `gamma` unless
+    /// [`Agents::set_cost_gamma`] says otherwise. Initialised from torch's global generator
+    /// (seed it first).
     pub fn new(cfg: &SacConfig, n: usize, obs_dim: i64, cost_critics: bool) -> Result<Self> {
         if n == 0 {
             return Err(Error::Config("I-SAC needs at least one agent".into()));
@@ -258,7 +260,13 @@ impl Agents {
             alpha_opt,
             target_entropy: -(ACTION_DIM as f64),
             updates: 0,
+            cost_gamma: cfg.gamma,
         })
+    }
+
+    /// The cost critics' discount (default: the reward's `gamma`).
+    pub fn set_cost_gamma(&mut self, gamma: f64) {
+        self.cost_gamma = gamma;
     }
 
     /// Number of agents.
@@ -326,7 +334,7 @@ impl Agents {
             let mut ys = vec![reward_y.shallow_clone(), reward_y];
             if let (true, Some(costs)) = (self.has_cost_critics(), &b.costs) {
                 let qc = qt.select(1, 2).maximum(&qt.select(1, 3));
-                let cost_y: Tensor = costs + (1.0 - &b.dones) * gamma * qc;
+                let cost_y: Tensor = costs + (1.0 - &b.dones) * self.cost_gamma * qc;
                 ys.push(cost_y.shallow_clone());
                 ys.push(cost_y);
             }
@@ -348,7 +356,7 @@ impl Agents {
         };
         if self.has_cost_critics() {
             let qc = q.narrow(1, 2, 2).mean(Kind::Float).double_value(&[]);
-            losses.cost_q = qc * (1.0 - gamma);
+            losses.cost_q = qc * (1.0 - self.cost_gamma);
         }
 
         // Delayed policy update, `policy_frequency` times to compensate.

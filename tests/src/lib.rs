@@ -1,5 +1,6 @@
-//! Helpers for the cross-crate tests: build the firmware, run it under QEMU, replay the same
-//! trace through the host runtime, and compare.
+//! Helpers for the cross-crate tests: build the firmware (Rust and C), run it under QEMU,
+//! build the C ABI (`runtime-ffi`) and its host C test program, replay the same trace through
+//! the host runtime, and compare.
 
 /// The README's code blocks, compiled as doctests (`cargo test --doc -p wakesteer-tests`).
 #[doc = include_str!("../../README.md")]
@@ -212,4 +213,93 @@ pub fn read_command_bits(bytes: &[u8]) -> Result<Vec<CommandBits>, String> {
             })
         })
         .collect()
+}
+
+/// The C ABI crate's folder (`runtime-ffi`, its own workspace: built with its own target
+/// folder, so a nested cargo never waits on this workspace's lock).
+pub fn ffi_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../runtime-ffi")
+}
+
+/// This test run's target and flag settings, which a nested build of another workspace
+/// must not inherit.
+const NESTED_ENV_REMOVED: [&str; 4] = [
+    "CARGO_TARGET_DIR",
+    "CARGO_BUILD_TARGET",
+    "RUSTFLAGS",
+    "CARGO_ENCODED_RUSTFLAGS",
+];
+
+/// `cargo` for a nested build in `dir`, without [`NESTED_ENV_REMOVED`].
+fn nested_cargo(dir: &Path) -> Command {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let mut cmd = Command::new(cargo);
+    cmd.current_dir(dir);
+    for k in NESTED_ENV_REMOVED {
+        cmd.env_remove(k);
+    }
+    cmd
+}
+
+/// Run `cmd`; its stdout, or a message with its stderr if it fails.
+fn run_ok(mut cmd: Command, what: &str) -> Result<Vec<u8>, String> {
+    let out = cmd
+        .output()
+        .map_err(|e| format!("cannot run {what}: {e}"))?;
+    if !out.status.success() {
+        return Err(format!(
+            "{what} failed ({}): {}{}",
+            out.status,
+            String::from_utf8_lossy(&out.stdout),
+            String::from_utf8_lossy(&out.stderr)
+        ));
+    }
+    Ok(out.stdout)
+}
+
+/// `cargo build --release` of the C ABI staticlib for `target` (`None`: the host); returns
+/// the path of `libwakesteer.a`.
+pub fn build_ffi_staticlib(target: Option<&str>) -> Result<PathBuf, String> {
+    let mut cmd = nested_cargo(&ffi_dir());
+    cmd.args(["build", "--release"]);
+    let mut lib = ffi_dir().join("target");
+    if let Some(t) = target {
+        cmd.args(["--target", t]);
+        lib = lib.join(t);
+    }
+    run_ok(cmd, "cargo build (runtime-ffi)")?;
+    Ok(lib.join("release/libwakesteer.a"))
+}
+
+/// The host C test program (`runtime-ffi/tests/c/host_test.c`), compiled by the system `cc`
+/// (C99, all warnings as errors) against `wakesteer.h` and the host staticlib, into `dir`.
+pub fn build_c_host_test(dir: &Path) -> Result<PathBuf, String> {
+    let lib = build_ffi_staticlib(None)?;
+    std::fs::create_dir_all(dir).map_err(|e| e.to_string())?;
+    let exe = dir.join("host_test");
+    let cc = std::env::var("CC").unwrap_or_else(|_| "cc".into());
+    let mut cmd = Command::new(cc);
+    cmd.args(["-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-I"])
+        .arg(ffi_dir().join("include"))
+        .arg(ffi_dir().join("tests/c/host_test.c"))
+        .arg(&lib)
+        // The staticlib holds all of `core`; unused sections (among them a reference to
+        // the unwinding personality, which nothing here uses) are dropped.
+        .args(["-lm", "-Wl,--gc-sections", "-o"])
+        .arg(&exe);
+    run_ok(cmd, "cc host_test.c")?;
+    Ok(exe)
+}
+
+/// The C firmware (`firmware-example/c/`, `scripts/build-c-firmware.sh`) with `policy` and
+/// `trace` embedded, built into `dir`; returns the path of `firmware-c.elf`.
+pub fn build_c_firmware(policy: &Path, trace: &Path, dir: &Path) -> Result<PathBuf, String> {
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scripts/build-c-firmware.sh");
+    let mut cmd = Command::new("bash");
+    cmd.arg(script).arg(policy).arg(trace).arg(dir);
+    for k in NESTED_ENV_REMOVED {
+        cmd.env_remove(k);
+    }
+    run_ok(cmd, "scripts/build-c-firmware.sh")?;
+    Ok(dir.join("firmware-c.elf"))
 }

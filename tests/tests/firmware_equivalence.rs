@@ -1,14 +1,19 @@
 //! The runtime on x86_64 and the firmware on a QEMU Cortex-M4F give the same bits for every
 //! command of a 2,400-sample trace with faults, for a format-v2 blob without and with a yaw
 //! dead band; the link-time no-panic check passes and catches a deliberate panic path; the
-//! firmware rejects a corrupt blob and a DEL surrogate blob with their exit codes.
+//! firmware rejects a corrupt blob and a DEL surrogate blob with their exit codes. The C
+//! firmware (`firmware-example/c/`: the C ABI staticlib for thumbv7em-none-eabihf linked by
+//! arm-none-eabi-gcc) gives the same bits as the Rust firmware, the host C program and the
+//! host runtime, passes the same no-panic link check (`nopanic-check-ffi`), and refuses the
+//! same blobs with the same exit codes.
 
 use std::path::PathBuf;
 use std::sync::Mutex;
 use std::time::Duration;
 use wakesteer_export::{build_blob, synthetic, trace, PolicySpec};
 use wakesteer_tests::{
-    build_firmware, host_commands, parse_firmware_output, run_qemu, CommandBits,
+    build_c_firmware, build_c_host_test, build_firmware, host_commands, parse_firmware_output,
+    run_qemu, CommandBits,
 };
 
 /// Firmware builds share one output folder: run them one at a time.
@@ -119,6 +124,102 @@ fn nopanic_link_check_passes_and_catches_a_panic_path() {
         err.contains("wakesteer_runtime_panic_path_is_reachable"),
         "unexpected failure: {err}"
     );
+}
+
+/// The same proof for the C ABI: every `wakesteer_*` entry point linked with LTO, no panic
+/// path left; and the check catches a deliberate one.
+#[test]
+fn nopanic_link_check_covers_the_c_abi() {
+    let (p, t, _, _) = inputs("nopanic-ffi");
+    let _g = FIRMWARE.lock().unwrap_or_else(|e| e.into_inner());
+    build_firmware("nopanic-check-ffi", &[], &p, &t).expect("no panic path in the C ABI");
+    let err = build_firmware("nopanic-check-ffi", &["canary"], &p, &t)
+        .expect_err("a deliberate panic path must fail to link");
+    assert!(
+        err.contains("wakesteer_ffi_panic_path_is_reachable"),
+        "unexpected failure: {err}"
+    );
+}
+
+fn c_dir(tag: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("fw-c-{tag}"))
+}
+
+/// Four command streams over the 2,400-sample fault trace: the C firmware and the Rust
+/// firmware under QEMU (Cortex-M4F), the host C program over the C ABI, and the host Rust
+/// runtime. Every command's bits agree in all four.
+#[test]
+fn c_firmware_rust_firmware_and_host_agree_bit_for_bit() {
+    let (p, t, blob, tr) = inputs("c-equiv");
+    let c_elf = build_c_firmware(&p, &t, &c_dir("equiv")).expect("C firmware builds");
+    let (code, c_out) = run_qemu(&c_elf, Duration::from_secs(120)).expect("qemu runs");
+    assert_eq!(
+        code,
+        0,
+        "C firmware: {}",
+        &c_out[c_out.len().saturating_sub(500)..]
+    );
+    assert!(c_out.contains("BEGIN 2400 3") && c_out.contains("END"));
+    let rust_out = {
+        let _g = FIRMWARE.lock().unwrap_or_else(|e| e.into_inner());
+        let elf = build_firmware("firmware", &[], &p, &t).expect("firmware builds");
+        let (code, out) = run_qemu(&elf, Duration::from_secs(120)).expect("qemu runs");
+        assert_eq!(code, 0, "Rust firmware");
+        out
+    };
+    let host_c = {
+        let exe = build_c_host_test(&c_dir("host")).expect("host C program builds");
+        let out = std::process::Command::new(exe)
+            .arg("trace")
+            .arg(&p)
+            .arg(&t)
+            .output()
+            .unwrap();
+        assert!(out.status.success());
+        String::from_utf8(out.stdout).unwrap()
+    };
+    let streams = [
+        ("C firmware (QEMU)", parse_firmware_output(&c_out).unwrap()),
+        (
+            "Rust firmware (QEMU)",
+            parse_firmware_output(&rust_out).unwrap(),
+        ),
+        ("host C", parse_firmware_output(&host_c).unwrap()),
+    ];
+    let host = host_commands(&blob, &tr);
+    assert_eq!(host.len(), 2400 * 3);
+    for (name, s) in &streams {
+        assert_eq!(s.len(), host.len(), "{name}");
+        let differ = host.iter().zip(s).filter(|(h, c)| !h.matches(c)).count();
+        assert_eq!(
+            differ, 0,
+            "{name}: {differ} commands differ from the host runtime's"
+        );
+    }
+    // The firmware prints bits as text: the two firmwares' outputs are the same bytes.
+    assert_eq!(c_out, rust_out, "C and Rust firmware output differ");
+    eprintln!(
+        "{} commands bit-identical: C firmware, Rust firmware, host C, host Rust",
+        host.len()
+    );
+}
+
+#[test]
+fn c_firmware_refuses_a_corrupt_blob_and_a_del_surrogate_by_exit_code() {
+    let (p, t, mut blob, _) = inputs("c-refuse");
+    blob[1000] ^= 0x10;
+    std::fs::write(&p, &blob).unwrap();
+    let elf = build_c_firmware(&p, &t, &c_dir("corrupt")).expect("C firmware builds");
+    let (code, out) = run_qemu(&elf, Duration::from_secs(60)).unwrap();
+    assert_eq!(code, 2, "output: {out}");
+    assert!(out.contains("ERROR policy rejected: WAKESTEER_ERROR_BLOB_CHECKSUM_MISMATCH"));
+    let surrogate =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../sim/data/del_surrogate.bin");
+    std::fs::copy(surrogate, &p).unwrap();
+    let elf = build_c_firmware(&p, &t, &c_dir("surrogate")).expect("C firmware builds");
+    let (code, out) = run_qemu(&elf, Duration::from_secs(60)).unwrap();
+    assert_eq!(code, 5, "output: {out}");
+    assert!(out.contains("ERROR not a yaw policy"));
 }
 
 #[test]

@@ -421,8 +421,10 @@ extern "C" {
  * layer shape and weight) and, if `info` is not NULL, describes it there.
  *
  * A valid DEL surrogate is `WAKESTEER_OK` here (with `info->kind` 2); only
- * `wakesteer_controller_init` refuses it. Needs no storage; uses about 2.5 kB of stack on
- * a Cortex-M4F. `blob` must be 4-byte aligned (`WAKESTEER_ERROR_BLOB_MISALIGNED`).
+ * `wakesteer_controller_init` refuses it. Needs no storage; 6,656 bytes of stack on a
+ * Cortex-M4F (measured). `blob` must be 4-byte aligned (`WAKESTEER_ERROR_BLOB_MISALIGNED`).
+ * Reads the whole blob once (CRC-32): milliseconds for a paper-sized blob, so call it at
+ * start-up, not per control interval.
  *
  * # Safety
  * `blob` must be NULL or point to `blob_len` readable bytes; `info` must be NULL or point
@@ -442,7 +444,8 @@ wakesteer_error wakesteer_blob_validate(const uint8_t *blob,
  * The controller reads the weights in place: **the blob must stay valid and unchanged as
  * long as the controller is used.** On failure the storage holds no controller (a later
  * step returns `WAKESTEER_ERROR_NOT_INITIALIZED`), unless the storage itself was refused
- * (null, misaligned, too small), in which case it is not touched.
+ * (null, misaligned, too small), in which case it is not touched. Validates (CRC-32) the
+ * whole blob: a start-up call; 7,688 bytes of stack on a Cortex-M4F (measured).
  *
  * # Safety
  * `storage` must be NULL or point to `storage_len` writable bytes not used for anything
@@ -462,7 +465,8 @@ wakesteer_error wakesteer_controller_init(void *storage,
  * Whatever the sample's values (NaN, infinite, out of range: a sensor fault, not an
  * error), the command is finite, inside the yaw range and rate-limited. On an error the
  * controller does not step and `out` is not written. Allocation-free and bounded in time:
- * 184,368 Cortex-M4F instructions for the paper's 6-256-256-1 actor (`docs/c-api.md`).
+ * 189,917 Cortex-M4F instructions and 2,324 bytes of stack for the paper's 6-256-256-1
+ * actor (measured, `docs/c-api.md`).
  *
  * # Safety
  * `ctrl` must be NULL, misaligned, or point to storage given to

@@ -1,7 +1,8 @@
-//! Writes the inputs of the firmware and C ABI runs without the trainer: the synthetic
-//! paper-sized policy (`trainer export --synthetic --seed SEED`, same bytes) and the fault
-//! trace (`trainer scada-trace`, seed 7, 2,400 samples, 3 turbines, same bytes).
-//! Run: `cargo run -p wakesteer-tests --example c_abi_inputs -- DIR [SEED]`; writes
+//! Writes the inputs of the firmware measurements (scripts/measure-firmware.sh) without the
+//! trainer (so without libtorch): the synthetic paper-sized policy (the bytes of `trainer
+//! export --synthetic --seed SEED`) and the fault trace (the bytes of `trainer scada-trace`:
+//! seed 7, 2,400 samples, 3 turbines).
+//! Run: `cargo run -p wakesteer-tests --example firmware_inputs -- DIR [SEED]`; writes
 //! DIR/policy.bin and DIR/trace.bin.
 
 use std::path::PathBuf;
@@ -9,7 +10,7 @@ use wakesteer_export::{build_blob, synthetic, trace};
 
 fn main() {
     let mut args = std::env::args().skip(1);
-    let dir = PathBuf::from(args.next().expect("usage: c_abi_inputs DIR [SEED]"));
+    let dir = PathBuf::from(args.next().expect("usage: firmware_inputs DIR [SEED]"));
     let seed: u64 = args.next().map_or(1, |s| s.parse().expect("seed"));
     std::fs::create_dir_all(&dir).expect("create DIR");
     let blob = build_blob(&synthetic::paper_synthetic_policy(seed)).expect("valid blob");

@@ -74,7 +74,8 @@ enum wakesteer_error
    */
   WAKESTEER_ERROR_NOT_INITIALIZED = 4,
   /**
-   * An argument is out of range (a blob length above `PTRDIFF_MAX`).
+   * An argument is out of range: a blob length above `PTRDIFF_MAX` (or wrapping the
+   * address space), or controller storage that overlaps the blob.
    */
   WAKESTEER_ERROR_INVALID_ARGUMENT = 5,
   /**
@@ -444,7 +445,8 @@ wakesteer_error wakesteer_blob_validate(const uint8_t *blob,
  * The controller reads the weights in place: **the blob must stay valid and unchanged as
  * long as the controller is used.** On failure the storage holds no controller (a later
  * step returns `WAKESTEER_ERROR_NOT_INITIALIZED`), unless the storage itself was refused
- * (null, misaligned, too small), in which case it is not touched. Validates (CRC-32) the
+ * (null, misaligned, too small, or overlapping the blob: `WAKESTEER_ERROR_INVALID_ARGUMENT`),
+ * in which case it is not touched. Validates (CRC-32) the
  * whole blob: a start-up call; 7,688 bytes of stack on a Cortex-M4F (measured).
  *
  * # Safety

@@ -304,7 +304,8 @@ pub unsafe extern "C" fn wakesteer_blob_validate(
 /// The controller reads the weights in place: **the blob must stay valid and unchanged as
 /// long as the controller is used.** On failure the storage holds no controller (a later
 /// step returns `WAKESTEER_ERROR_NOT_INITIALIZED`), unless the storage itself was refused
-/// (null, misaligned, too small), in which case it is not touched. Validates (CRC-32) the
+/// (null, misaligned, too small, or overlapping the blob: `WAKESTEER_ERROR_INVALID_ARGUMENT`),
+/// in which case it is not touched. Validates (CRC-32) the
 /// whole blob: a start-up call; 7,688 bytes of stack on a Cortex-M4F (measured).
 ///
 /// # Safety
@@ -327,6 +328,14 @@ pub unsafe extern "C" fn wakesteer_controller_init(
     }
     if storage_len < WAKESTEER_CONTROLLER_SIZE {
         return WakesteerError::StorageTooSmall;
+    }
+    // Storage inside the blob would overwrite the weights it is about to read.
+    let (s0, b0) = (storage as usize, blob as usize);
+    if !blob.is_null()
+        && s0 < b0.saturating_add(blob_len)
+        && b0 < s0.saturating_add(WAKESTEER_CONTROLLER_SIZE)
+    {
+        return WakesteerError::InvalidArgument;
     }
     // SAFETY: non-null, aligned, and at least 4 of its `storage_len` bytes are writable
     // (contract): clear the magic first, so a failure below leaves no controller behind.

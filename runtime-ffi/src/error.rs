@@ -23,7 +23,8 @@ pub enum WakesteerError {
     StorageTooSmall = 3,
     /// The storage holds no controller (never initialised, released, or overwritten).
     NotInitialized = 4,
-    /// An argument is out of range (a blob length above `PTRDIFF_MAX`).
+    /// An argument is out of range: a blob length above `PTRDIFF_MAX` (or wrapping the
+    /// address space), or controller storage that overlaps the blob.
     InvalidArgument = 5,
     /// The blob is shorter than its header says (or than 16 bytes): a cut-off file.
     BlobTruncated = 10,

@@ -339,6 +339,25 @@ static int run_hostile(const char *blob_path) {
          WAKESTEER_ERROR_INVALID_ARGUMENT);
   expect("validate(blob length SIZE_MAX)", wakesteer_blob_validate(blob, SIZE_MAX, &info),
          WAKESTEER_ERROR_INVALID_ARGUMENT);
+  {
+    /* Storage that overlaps the blob (inside it, or straddling its start) is refused
+       before anything is written. */
+    unsigned char *both = malloc(blob_len + 2 * WAKESTEER_CONTROLLER_SIZE + 16);
+    if (!both) return 2;
+    unsigned char *b = both + WAKESTEER_CONTROLLER_SIZE + 8; /* 8-aligned: malloc is */
+    memcpy(b, blob, blob_len);
+    expect("init(storage inside the blob)",
+           wakesteer_controller_init(b + 64, WAKESTEER_CONTROLLER_SIZE, b, blob_len, 0),
+           WAKESTEER_ERROR_INVALID_ARGUMENT);
+    expect("init(storage straddling the blob's start)",
+           wakesteer_controller_init(b - 64, WAKESTEER_CONTROLLER_SIZE, b, blob_len, 0),
+           WAKESTEER_ERROR_INVALID_ARGUMENT);
+    check("refused storage left the blob untouched", memcmp(b, blob, blob_len) == 0);
+    expect("init(storage right before the blob)",
+           wakesteer_controller_init(b - WAKESTEER_CONTROLLER_SIZE - 8, WAKESTEER_CONTROLLER_SIZE, b, blob_len, 0),
+           WAKESTEER_ERROR_OK);
+    free(both);
+  }
   expect("validate(blob length 0)", wakesteer_blob_validate(blob, 0, &info), WAKESTEER_ERROR_BLOB_TRUNCATED);
   expect("validate(blob length one short)", wakesteer_blob_validate(blob, blob_len - 1, &info),
          WAKESTEER_ERROR_BLOB_TRUNCATED);

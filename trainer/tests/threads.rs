@@ -8,8 +8,12 @@ use common::{metrics_without_throughput, tiny};
 use std::path::PathBuf;
 use wakesteer_trainer::train::train_steps;
 
+/// Training draws from libtorch's global generator: runs in one process must not overlap.
+static TORCH_RNG: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 #[test]
 fn thread_count_does_not_change_the_result() {
+    let _g = TORCH_RNG.lock().unwrap_or_else(|e| e.into_inner());
     let root: PathBuf =
         std::env::temp_dir().join(format!("wakesteer-threads-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&root);
@@ -29,8 +33,41 @@ fn thread_count_does_not_change_the_result() {
     let (_, p1, m1) = &runs[0];
     assert!(m1.len() > 10, "the run must have logged its steps");
     for (threads, p, m) in &runs[1..] {
-        assert_eq!(p, p1, "policy with {threads} differs from 1 thread");
+        assert!(p == p1, "policy with {threads} differs from 1 thread");
         assert_eq!(m, m1, "metrics with {threads} differ from 1 thread");
     }
+    let _ = std::fs::remove_dir_all(&root);
+}
+
+/// The keys added for the constraint methods and the yaw path, spelled out at their
+/// defaults, change no bit of the paper's method: same policy blob (config hash included)
+/// and metrics as a config that does not name them.
+#[test]
+fn new_keys_at_their_defaults_train_the_same_bits() {
+    let _g = TORCH_RNG.lock().unwrap_or_else(|e| e.into_inner());
+    let root: PathBuf =
+        std::env::temp_dir().join(format!("wakesteer-newkeys-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&root);
+    let plain = tiny(&root.join("boxes"));
+    let text = format!(
+        "{}\n",
+        toml::to_string(&plain).unwrap().replace(
+            "[train]\n",
+            "[train]\nconstraint = \"penalty\"\npenalty_scale = 1.0\nyaw_travel_cost = 0.0\n"
+        )
+    );
+    let text = text.replace("[env]\n", "[env]\nyaw_deadband_deg = 0.0\n");
+    let spelled = wakesteer_trainer::config::Config::from_toml(&text).unwrap();
+    assert_eq!(spelled, plain);
+    let (a, b) = (root.join("plain"), root.join("spelled"));
+    train_steps(&plain, "tiny", &a, 30, false).unwrap();
+    train_steps(&spelled, "tiny", &b, 30, false).unwrap();
+    let same = std::fs::read(a.join("policy.bin")).unwrap()
+        == std::fs::read(b.join("policy.bin")).unwrap();
+    assert!(same, "the policy blobs differ");
+    assert_eq!(
+        metrics_without_throughput(&a),
+        metrics_without_throughput(&b)
+    );
     let _ = std::fs::remove_dir_all(&root);
 }

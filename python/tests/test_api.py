@@ -1,6 +1,7 @@
 """PettingZoo's and Gymnasium's own API checks on the wakesteer environments."""
 
 import numpy as np
+import pytest
 from gymnasium.utils.env_checker import check_env
 from pettingzoo.test import parallel_api_test
 
@@ -48,11 +49,29 @@ def test_overrides_and_unknown_keys(small_config):
         raise AssertionError("an unknown key was accepted")
 
 
-def test_vector_env_steps_in_rust_threads_and_restarts_truncated_episodes(small_config):
+def test_vector_env_is_a_gymnasium_vector_env_with_the_final_observation(small_config):
     v = wakesteer.VectorEnv(3, small_config, seed=1)
-    obs = v.observations()
-    assert obs.shape == (3, 3, wakesteer.OBS_DIM)
+    assert v.threads >= 1 and v.observations().shape == (3, 3, wakesteer.OBS_DIM)
+    assert v.single_observation_space.shape == (18,) and v.action_space.shape == (3, 3)
+    obs, infos = v.reset(seed=4)
+    assert obs.shape == (3, 18) and obs.dtype == np.float32 and obs.flags.writeable
+    # Environment i of reset(seed=s) is a ParallelEnv reset with seed s + i, bit for bit,
+    # and the final observation at truncation is the episode's last.
+    ref = wakesteer.ParallelEnv(small_config)
+    ref_obs, _ = ref.reset(seed=5)
+    assert np.array_equal(obs[1], np.concatenate([ref_obs[a] for a in ref.possible_agents]))
+    rng = np.random.default_rng(0)
     for k in range(6):
-        obs, rewards, trunc = v.step(np.zeros((3, 3), np.float32))
-        assert rewards.shape == (3,) and np.all(np.isfinite(rewards))
-    assert trunc.all()
+        a = rng.uniform(-1, 1, (3, 3)).astype(np.float32)
+        obs, rewards, terms, trunc, infos = v.step(a)
+        ref_obs, ref_r, *_ = ref.step({n: a[1, i : i + 1] for i, n in enumerate(ref.possible_agents)})
+        assert rewards.shape == (3,) and np.all(np.isfinite(rewards)) and not terms.any()
+        assert rewards[1] == ref_r["wt0"]
+    assert trunc.all() and infos["_final_obs"].all()
+    assert np.array_equal(infos["final_obs"][1], np.concatenate([ref_obs[a] for a in ref.possible_agents]))
+    # The new episodes started on the next seeds' boxes.
+    assert list(infos["box"]) == [ref._env.box_for_seed(s) for s in (7, 8, 9)]
+    with pytest.raises(ValueError, match=r"shape \(3,\)"):
+        v.step(np.zeros(3))
+    with pytest.raises(ValueError, match="environment 2: .*agent 0 .*NaN"):
+        v.step(np.array([[0, 0, 0], [0, 0, 0], [np.nan, 0, 0]]))

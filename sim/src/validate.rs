@@ -111,6 +111,27 @@ pub fn positive_time(input: &str, t_s: f64) -> Result<(), InvalidInput> {
     }
 }
 
+/// A time step that fits its run at least once: `dt_s <= duration_s` (both positive),
+/// so a run takes at least one step (`sim run --dt 1e9 --duration 20` would take none).
+pub fn step_within(
+    dt_input: &str,
+    dt_s: f64,
+    duration_input: &str,
+    duration_s: f64,
+) -> Result<(), InvalidInput> {
+    positive_time(dt_input, dt_s)?;
+    positive_time(duration_input, duration_s)?;
+    if dt_s <= duration_s {
+        Ok(())
+    } else {
+        Err(bad(
+            dt_input,
+            dt_s,
+            format!("a time step no longer than {duration_input} = {duration_s} s (the run would take no step)"),
+        ))
+    }
+}
+
 /// A turbulence box grid: at least 2 points and a positive spacing per axis, wide enough
 /// for a rotor (`ny dy >= D`) and tall enough for the hub plus a blade (`nz dz >= hub + R`).
 pub fn box_grid(grid_input: &str, spacing_input: &str, g: &BoxGrid) -> Result<(), InvalidInput> {
@@ -168,5 +189,19 @@ mod tests {
         assert!(box_grid("--grid", "--spacing", &g(16, 4, 4, 4.0)).is_err());
         assert!(box_grid("--grid", "--spacing", &g(64, 32, 32, 0.0)).is_err());
         assert!(box_grid("--grid", "--spacing", &g(4096, 64, 64, 4.0)).is_ok());
+    }
+
+    #[test]
+    fn a_time_step_longer_than_the_run_is_refused() {
+        assert!(step_within("--dt", 0.1, "--duration", 20.0).is_ok());
+        assert!(step_within("--dt", 20.0, "--duration", 20.0).is_ok());
+        let e = step_within("--dt", 1e9, "--duration", 20.0)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("--dt = 1000000000") && e.contains("--duration = 20"),
+            "{e}"
+        );
+        assert!(step_within("--dt", f64::NAN, "--duration", 20.0).is_err());
     }
 }

@@ -474,6 +474,72 @@ impl Config {
                 "config: sac.buffer_size must be >= sac.batch_size >= 1".into(),
             ));
         }
+        // Every other number a meaningful range (what each means: the field docs above).
+        let range = |k: &str, v: f64, ok: bool, expected: &str| {
+            if ok && v.is_finite() {
+                Ok(())
+            } else {
+                Err(Error::Config(format!(
+                    "config: {k} = {v}: expected {expected}"
+                )))
+            }
+        };
+        if let DeltaMax::Pct(d) = e.delta_max {
+            range(
+                "env.delta_max",
+                d,
+                d >= 0.0,
+                "a finite number of percent points >= 0, or \"none\"",
+            )?;
+        }
+        let ci = e.control_interval_s;
+        range("env.control_interval_s", ci, ci > 0.0, "a time > 0 s")?;
+        let at_least_one = |k: &str, v: usize| {
+            if v >= 1 {
+                Ok(())
+            } else {
+                Err(Error::Config(format!("config: {k} = {v}: expected >= 1")))
+            }
+        };
+        at_least_one("env.reset_interval", e.reset_interval)?;
+        let s = &self.sac;
+        if s.hidden < 1 {
+            return Err(Error::Config(format!(
+                "config: sac.hidden = {}: expected >= 1",
+                s.hidden
+            )));
+        }
+        range(
+            "sac.gamma",
+            s.gamma,
+            (0.0..1.0).contains(&s.gamma),
+            "[0, 1)",
+        )?;
+        range("sac.tau", s.tau, s.tau > 0.0 && s.tau <= 1.0, "(0, 1]")?;
+        for (k, v) in [
+            ("sac.policy_lr", s.policy_lr),
+            ("sac.q_lr", s.q_lr),
+            ("sac.alpha_lr", s.alpha_lr),
+            ("sac.alpha_init", s.alpha_init),
+        ] {
+            range(k, v, v > 0.0, "a finite value > 0")?;
+        }
+        finite_nonneg("sac.alpha", s.alpha)?;
+        at_least_one("sac.policy_frequency", s.policy_frequency)?;
+        at_least_one("sac.target_network_frequency", s.target_network_frequency)?;
+        at_least_one("train.total_steps", t.total_steps)?;
+        at_least_one("train.threads", t.threads)?;
+        at_least_one("train.updates_per_step", t.updates_per_step)?;
+        at_least_one(
+            "train.checkpoint_every_episodes",
+            t.checkpoint_every_episodes,
+        )?;
+        if t.torch_threads < 1 {
+            return Err(Error::Config(format!(
+                "config: train.torch_threads = {}: expected >= 1",
+                t.torch_threads
+            )));
+        }
         Ok(())
     }
 }
@@ -569,5 +635,46 @@ mod tests {
         let paper = concat!(env!("CARGO_MANIFEST_DIR"), "/../configs/paper.toml");
         let (p, _) = Config::load(std::path::Path::new(paper)).unwrap();
         assert_eq!(p.env.wake, wakesteer_sim::WakeModels::default());
+    }
+
+    #[test]
+    fn values_that_mean_nothing_are_refused_by_key() {
+        for (toml, key) in [
+            ("[env]\ndelta_max = nan", "env.delta_max"),
+            ("[env]\ndelta_max = -5.0", "env.delta_max"),
+            ("[env]\ndelta_max = inf", "env.delta_max"),
+            ("[env]\nreset_interval = 0", "env.reset_interval"),
+            ("[env]\ncontrol_interval_s = inf", "env.control_interval_s"),
+            ("[sac]\ngamma = 1.0", "sac.gamma"),
+            ("[sac]\ntau = 0.0", "sac.tau"),
+            ("[sac]\nq_lr = nan", "sac.q_lr"),
+            ("[sac]\nhidden = 0", "sac.hidden"),
+            ("[sac]\nalpha = -0.1", "sac.alpha"),
+            ("[sac]\npolicy_frequency = 0", "sac.policy_frequency"),
+            ("[train]\ntotal_steps = 0", "train.total_steps"),
+            ("[train]\nthreads = 0", "train.threads"),
+            ("[train]\ntorch_threads = 0", "train.torch_threads"),
+            ("[train]\nupdates_per_step = 0", "train.updates_per_step"),
+        ] {
+            let e = Config::from_toml(toml).expect_err(toml).to_string();
+            assert!(e.contains(key), "{toml}: {e}");
+        }
+        assert_eq!(
+            Config::from_toml("[env]\ndelta_max = 0.0")
+                .unwrap()
+                .env
+                .delta_max
+                .pct(),
+            Some(0.0)
+        );
+        for p in [
+            "paper.toml",
+            "quick.toml",
+            "grid9.toml",
+            "paper-lagrangian.toml",
+        ] {
+            let path = format!("{}/../configs/{p}", env!("CARGO_MANIFEST_DIR"));
+            Config::load(std::path::Path::new(&path)).unwrap();
+        }
     }
 }

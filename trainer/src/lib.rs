@@ -5,6 +5,7 @@
 // Without libtorch (`default-features = false`): the environment, its config, reward and
 // episodes, evaluation through the runtime, and the static-yaw search; the Python package
 // builds on these.
+pub mod actions;
 pub mod config;
 pub mod env;
 pub mod episodes;

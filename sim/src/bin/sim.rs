@@ -423,6 +423,7 @@ impl RunArgs {
         let check = || -> Result<(), validate::InvalidInput> {
             validate::positive_time("--dt", dt)?;
             validate::positive_time("--duration", duration)?;
+            validate::step_within("--dt", dt, "--duration", duration)?;
             validate::spacing_d("--spacing-d", spacing_d)?;
             validate::yaw_offsets("--yaw", &yaw, cfg.yaw_limit_deg)
         };

@@ -15,7 +15,8 @@ from . import _native
 from .env import _config_path, _obs
 
 # Resident memory per environment beyond the boxes (two farms, their sensor windows and
-# the observation windows), measured on configs/paper.toml with 64 environments (docs).
+# the observation windows): 0.86 MB measured on configs/paper.toml (130 against 2
+# environments on one box, 2026-12-15); twice that as the estimate's margin.
 ENV_BYTES = 2 << 20
 
 

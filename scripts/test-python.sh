@@ -4,10 +4,12 @@
 # (default ~/.cache/wakesteer/python-test-venv, kept between runs; WAKESTEER_VENV to change),
 # run its pytest suite (PettingZoo's and Gymnasium's API checks, bit-for-bit equality with
 # the trainer's environment, the bad-input rules, export layouts, the 1,000-load memory
-# test, pickling, the vector env), a smoke run of the single-file PyTorch I-SAC
-# (examples/python/isac.py: train a few hundred steps, export from the torch modules, load
-# the blob and evaluate it with the runtime in the loop), and run that torch-trained blob in
-# the Cortex-M4F firmware under QEMU.
+# test, pickling, the vector env, SB3), smoke runs of the single-file PyTorch I-SAC
+# (examples/python/isac.py) and of SB3's SAC on the per-turbine wrapper
+# (examples/python/sb3_sac.py): each trains a few hundred steps, exports from its torch
+# modules, loads the blob and evaluates it with the runtime in the loop (the runtime's
+# actions must be torch's); and run the torch-trained blob in the Cortex-M4F firmware under
+# QEMU.
 #
 # torch: PyPI's Linux wheel (the CUDA build, ~3 GB with its nvidia-* dependencies; it runs
 # on CPU here). Installed once (about 3 minutes on this machine); later runs find it and
@@ -25,7 +27,7 @@ if ! "$venv/bin/python" -c 'import torch' 2>/dev/null; then
   "$venv/bin/pip" install -q ${WAKESTEER_TORCH_INDEX:+--index-url "$WAKESTEER_TORCH_INDEX"} torch
   echo "test-python: torch installed in $((SECONDS - t0)) s" >&2
 fi
-"$venv/bin/pip" install -q "$repo/python[test,torch]"
+"$venv/bin/pip" install -q "$repo/python[test,torch,sb3]"
 source scripts/libtorch-env.sh
 CARGO_BUILD_JOBS=${CARGO_BUILD_JOBS:-1} cargo build --release -q -p wakesteer-trainer --bin trainer
 export WAKESTEER_TRAINER="$repo/target/release/trainer"
@@ -41,6 +43,11 @@ export WAKESTEER_BOX_CACHE="$out/boxes"
   --total-steps 300 --learning-starts 100 --batch-size 32 --hidden 32 \
   --out "$out/isac" --max-action-gap 1e-5 | tail -n 1
 "$WAKESTEER_TRAINER" inspect "$out/isac/policy.bin" | grep -q "CRC ok"
+# The same for a Stable-Baselines3 user: SAC on the per-turbine wrapper, export_sb3.
+"$venv/bin/python" examples/python/sb3_sac.py --config python/tests/small.toml --seed 1 \
+  --steps 300 --learning-starts 100 --batch-size 32 --hidden 32 \
+  --out "$out/sb3" --max-action-gap 1e-5 | tail -n 1
+"$WAKESTEER_TRAINER" inspect "$out/sb3/policy.bin" | grep -q "CRC ok"
 # The torch-trained blob in the firmware.
 "$WAKESTEER_TRAINER" scada-trace --seed 7 --samples 600 --out "$out/trace.bin"
 set +e

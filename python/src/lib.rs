@@ -675,8 +675,8 @@ impl VectorEnv {
             final_obs.extend_from_slice(&r.obs);
             self.obs[i * na..(i + 1) * na].copy_from_slice(&r.obs);
         }
-        for i in 0..self.n {
-            if truncated[i] {
+        for (i, &t) in truncated.iter().enumerate() {
+            if t {
                 let seed = self.next_seed;
                 self.next_seed += 1;
                 let k = self.episodes.box_for_seed(seed);
@@ -757,6 +757,9 @@ impl VectorEnv {
     }
 }
 
+/// (bytes of one box, box files needed, those missing, pool size, cache folder).
+type BoxPlan = (u64, Vec<String>, Vec<String>, usize, String);
+
 /// The boxes a set of reset seeds opens: (bytes of one box, distinct box files, those not in
 /// the cache yet), for the memory and disk estimate before building many environments.
 #[pyfunction]
@@ -765,7 +768,7 @@ fn box_plan(
     seeds: Vec<u64>,
     config: Option<&str>,
     overrides: Option<&Bound<'_, PyDict>>,
-) -> PyResult<(u64, Vec<String>, Vec<String>, usize, String)> {
+) -> PyResult<BoxPlan> {
     let cfg = load_config(config, overrides)?;
     let episodes = Episodes::lazy(&cfg).map_err(value_err)?;
     let spec = wakesteer_trainer::episodes::box_spec(&cfg);

@@ -104,3 +104,11 @@ def test_many_environments_are_estimated_and_refused_before_they_are_built(tmp_p
     for bad in (0, -1, 2.5, True):
         with pytest.raises(ValueError, match="n >= 1"):
             wakesteer.VectorEnv(bad, paper)
+
+
+def test_a_policy_pickles_as_its_blob(small_config):
+    rng = np.random.default_rng(0)
+    layers = [(rng.normal(0, 0.3, (8, 6)), np.zeros(8), "relu"), (rng.normal(0, 0.3, (1, 8)), np.zeros(1), "tanh")]
+    blob = wakesteer.export({t: layers for t in range(3)}, small_config)
+    p = pickle.loads(pickle.dumps(wakesteer.Policy.from_bytes(blob)))
+    assert p.to_bytes() == blob and p.turbines == [0, 1, 2]

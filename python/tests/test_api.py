@@ -75,3 +75,27 @@ def test_vector_env_is_a_gymnasium_vector_env_with_the_final_observation(small_c
         v.step(np.zeros(3))
     with pytest.raises(ValueError, match="environment 2: .*agent 0 .*NaN"):
         v.step(np.array([[0, 0, 0], [0, 0, 0], [np.nan, 0, 0]]))
+
+
+def test_vector_env_steps_on_persistent_worker_threads(small_config):
+    import os
+    import sys
+
+    if not sys.platform.startswith("linux"):
+        pytest.skip("counts /proc/self/task")
+
+    def names():
+        return sorted(open(f"/proc/self/task/{t}/comm").read().strip() for t in os.listdir("/proc/self/task"))
+
+    v = wakesteer.VectorEnv(3, small_config, threads=2)
+    v.step(np.zeros((3, 3)))  # the worker has named itself by its first reply
+    assert v.threads == 2 and names().count("wakesteer-vec-2") == 1
+    before = names()
+    for _ in range(8):  # across an autoreset too
+        v.step(np.zeros((3, 3)))
+    assert names() == before, "no thread per step"
+    del v
+    import gc
+
+    gc.collect()
+    assert "wakesteer-vec-2" not in names(), "the worker ends with its VectorEnv"

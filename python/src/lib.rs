@@ -14,7 +14,8 @@
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyByteArray, PyBytes, PyDict, PyList, PyTuple};
-use std::sync::{mpsc, Arc, Mutex};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{mpsc, Arc, Condvar, Mutex};
 use wakesteer_export::runtime::{Activation, OBS_DIM};
 use wakesteer_export::{build_blob, ActorSpec, AlignedBytes, LayerSpec, PolicySpec, Provenance};
 use wakesteer_trainer::actions::{check_actions, check_box, check_step, ActionError};
@@ -430,58 +431,78 @@ impl Env {
     }
 }
 
-/// What the main thread asks a worker.
-enum Cmd {
-    /// Step every environment of the worker, one row of actions each.
-    Step(Vec<f32>),
-    /// Put a new episode in the worker's slot `usize`.
-    Replace(usize, Box<FarmEnv>),
+/// One vector step: every environment stepped once, claimed one at a time by whichever
+/// thread is free (the calling one and the workers), so a worker the OS does not schedule
+/// holds up at most the one environment it has claimed, and the calling thread steps the
+/// rest itself.
+struct Job {
+    envs: Arc<Vec<Mutex<FarmEnv>>>,
+    actions: Vec<f32>,
+    n_agents: usize,
+    next: AtomicUsize,
+    results: Vec<Mutex<Option<Result<StepResult, String>>>>,
+    done: Mutex<usize>,
+    all_done: Condvar,
 }
 
-type Reply = Vec<Result<StepResult, String>>;
+impl Job {
+    /// Step environments until none is left unclaimed.
+    fn work(&self) {
+        loop {
+            let i = self.next.fetch_add(1, Ordering::Relaxed);
+            if i >= self.envs.len() {
+                return;
+            }
+            let a = &self.actions[i * self.n_agents..(i + 1) * self.n_agents];
+            // A panic is caught so that the step's count still completes (no thread waits
+            // forever) and reported as this environment's error.
+            let r = match self.envs[i].lock() {
+                Ok(mut e) => {
+                    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| e.step(a))) {
+                        Ok(r) => r.map_err(|x| x.to_string()),
+                        Err(_) => Err(format!("environment {i}: its step panicked")),
+                    }
+                }
+                Err(_) => Err("an environment's lock is poisoned".to_string()),
+            };
+            *self.results[i].lock().expect("result slot") = Some(r);
+            let mut d = self.done.lock().expect("done count");
+            *d += 1;
+            if *d == self.envs.len() {
+                self.all_done.notify_all();
+            }
+        }
+    }
 
-/// A persistent thread that owns a slice of the environments.
+    /// Wait until every environment has been stepped.
+    fn wait(&self) {
+        let mut d = self.done.lock().expect("done count");
+        while *d < self.envs.len() {
+            d = self.all_done.wait(d).expect("done count");
+        }
+    }
+}
+
+/// A persistent thread that takes part in every vector step.
 struct Worker {
-    tx: Option<mpsc::Sender<Cmd>>,
-    rx: Mutex<mpsc::Receiver<Reply>>,
+    tx: Option<mpsc::Sender<Arc<Job>>>,
     handle: Option<std::thread::JoinHandle<()>>,
-    /// Its first environment's index, and how many it has.
-    start: usize,
-    len: usize,
 }
 
 impl Worker {
-    fn spawn(mut envs: Vec<FarmEnv>, start: usize) -> Self {
-        let (tx, cmd_rx) = mpsc::channel::<Cmd>();
-        let (reply_tx, rx) = mpsc::channel::<Reply>();
-        let len = envs.len();
-        let na = envs.first().map_or(1, |e| e.agents_farm().turbines().len());
+    fn spawn(k: usize) -> Self {
+        let (tx, rx) = mpsc::channel::<Arc<Job>>();
         let handle = std::thread::Builder::new()
-            .name(format!("wakesteer-vec-{start}"))
+            .name(format!("wakesteer-vec-{k}"))
             .spawn(move || {
-                while let Ok(cmd) = cmd_rx.recv() {
-                    match cmd {
-                        Cmd::Step(a) => {
-                            let r: Reply = envs
-                                .iter_mut()
-                                .zip(a.chunks(na))
-                                .map(|(e, a)| e.step(a).map_err(|x| x.to_string()))
-                                .collect();
-                            if reply_tx.send(r).is_err() {
-                                return;
-                            }
-                        }
-                        Cmd::Replace(i, e) => envs[i] = *e,
-                    }
+                while let Ok(job) = rx.recv() {
+                    job.work();
                 }
             })
             .expect("spawn a worker thread");
         Worker {
             tx: Some(tx),
-            rx: Mutex::new(rx),
             handle: Some(handle),
-            start,
-            len,
         }
     }
 }
@@ -495,16 +516,16 @@ impl Drop for Worker {
     }
 }
 
-/// `n` environments of one config stepped together (GIL released): the first slice on the
-/// calling thread, the others on persistent worker threads, one per further core. An
+/// `n` environments of one config stepped together (GIL released) by the calling thread and
+/// persistent worker threads (one per further core), each taking the next environment not
+/// yet stepped. An
 /// environment whose episode is truncated starts the next one on the next seed's box at once
 /// (its last observation is returned as the final observation).
 #[pyclass(module = "wakesteer._native")]
 struct VectorEnv {
     cfg: Config,
     episodes: Episodes,
-    /// The calling thread's environments (indices 0..local.len()).
-    local: Vec<FarmEnv>,
+    envs: Arc<Vec<Mutex<FarmEnv>>>,
     workers: Vec<Worker>,
     n: usize,
     next_seed: u64,
@@ -535,7 +556,7 @@ impl VectorEnv {
         let mut v = VectorEnv {
             cfg,
             episodes,
-            local: Vec::new(),
+            envs: Arc::new(Vec::new()),
             workers: Vec::new(),
             n,
             next_seed: seed,
@@ -629,32 +650,35 @@ impl VectorEnv {
                 prepare_actions(row, na).map_err(|e| value_err(format!("environment {i}: {e}")))?,
             );
         }
+        let job = Arc::new(Job {
+            envs: self.envs.clone(),
+            actions: acts,
+            n_agents: na,
+            next: AtomicUsize::new(0),
+            results: (0..self.n).map(|_| Mutex::new(None)).collect(),
+            done: Mutex::new(0),
+            all_done: Condvar::new(),
+        });
         for w in &self.workers {
-            let a = acts[w.start * na..(w.start + w.len) * na].to_vec();
             w.tx.as_ref()
                 .expect("running")
-                .send(Cmd::Step(a))
+                .send(job.clone())
                 .map_err(|_| runtime_err("a VectorEnv worker thread stopped"))?;
         }
-        let local = &mut self.local;
-        let workers = &self.workers;
-        let local_acts = &acts[..local.len() * na];
-        let results: Vec<Result<StepResult, String>> = py.allow_threads(|| {
-            let mut r: Reply = local
-                .iter_mut()
-                .zip(local_acts.chunks(na))
-                .map(|(e, a)| e.step(a).map_err(|x| x.to_string()))
-                .collect();
-            for w in workers {
-                match w.rx.lock().expect("not poisoned").recv() {
-                    Ok(x) => r.extend(x),
-                    Err(_) => r.extend(
-                        (0..w.len).map(|_| Err("a VectorEnv worker thread stopped".to_string())),
-                    ),
-                }
-            }
-            r
+        py.allow_threads(|| {
+            job.work();
+            job.wait();
         });
+        let results: Vec<Result<StepResult, String>> = job
+            .results
+            .iter()
+            .map(|r| {
+                r.lock()
+                    .expect("result slot")
+                    .take()
+                    .unwrap_or_else(|| Err("an environment was not stepped".into()))
+            })
+            .collect();
         let mut final_obs = Vec::with_capacity(self.n * na);
         let (mut rewards, mut truncated) = (Vec::new(), Vec::new());
         let d = PyDict::new(py);
@@ -722,38 +746,18 @@ impl VectorEnv {
         Ok(envs)
     }
 
-    /// The first slice to the calling thread, the rest to `threads - 1` workers.
-    fn distribute(&mut self, mut envs: Vec<FarmEnv>, threads: usize) {
-        let n = envs.len();
-        let sizes: Vec<usize> = (0..threads)
-            .map(|t| n / threads + usize::from(t < n % threads))
-            .collect();
-        let rest = envs.split_off(sizes[0]);
-        self.local = envs;
-        let mut rest = rest.into_iter();
-        let mut start = sizes[0];
-        for &s in &sizes[1..] {
-            let chunk: Vec<FarmEnv> = rest.by_ref().take(s).collect();
-            self.workers.push(Worker::spawn(chunk, start));
-            start += s;
-        }
+    /// The environments, shared by the calling thread and `threads - 1` workers.
+    fn distribute(&mut self, envs: Vec<FarmEnv>, threads: usize) {
+        self.envs = Arc::new(envs.into_iter().map(Mutex::new).collect());
+        self.workers = (1..threads).map(Worker::spawn).collect();
     }
 
-    /// Put environment `i` in its slot (the calling thread's or a worker's).
+    /// Put environment `i` in its slot (no step is running: the last one has finished).
     fn put(&mut self, i: usize, e: FarmEnv) -> PyResult<()> {
-        if i < self.local.len() {
-            self.local[i] = e;
-            return Ok(());
-        }
-        let w = self
-            .workers
-            .iter()
-            .find(|w| (w.start..w.start + w.len).contains(&i))
-            .expect("every index has a slot");
-        w.tx.as_ref()
-            .expect("running")
-            .send(Cmd::Replace(i - w.start, Box::new(e)))
-            .map_err(|_| runtime_err("a VectorEnv worker thread stopped"))
+        *self.envs[i]
+            .lock()
+            .map_err(|_| runtime_err("an environment's lock is poisoned"))? = e;
+        Ok(())
     }
 }
 
@@ -916,7 +920,7 @@ type PyLayer = (Vec<f32>, (usize, usize), Vec<f32>, String);
 /// inputs) as `torch.nn.Linear` stores it, checked against the layer before (the first takes
 /// the observation's 6 inputs) and the bias; every weight finite. The header (controller
 /// settings, observation scaling) comes from `config` as the trainer writes it, provenance
-/// source 3 (trained outside wakesteer).
+/// `Source::External` (trained outside wakesteer).
 #[pyfunction]
 #[pyo3(signature = (actors, config=None, overrides=None, seed=0, train_steps=0))]
 fn export_blob<'py>(

@@ -87,9 +87,14 @@ def test_vector_env_steps_on_persistent_worker_threads(small_config):
     def names():
         return sorted(open(f"/proc/self/task/{t}/comm").read().strip() for t in os.listdir("/proc/self/task"))
 
+    import time
+
     v = wakesteer.VectorEnv(3, small_config, threads=2)
-    v.step(np.zeros((3, 3)))  # the worker has named itself by its first reply
-    assert v.threads == 2 and names().count("wakesteer-vec-2") == 1
+    for _ in range(100):  # the worker names itself when it starts
+        if "wakesteer-vec-1" in names():
+            break
+        time.sleep(0.01)
+    assert v.threads == 2 and names().count("wakesteer-vec-1") == 1
     before = names()
     for _ in range(8):  # across an autoreset too
         v.step(np.zeros((3, 3)))
@@ -98,4 +103,4 @@ def test_vector_env_steps_on_persistent_worker_threads(small_config):
     import gc
 
     gc.collect()
-    assert "wakesteer-vec-2" not in names(), "the worker ends with its VectorEnv"
+    assert "wakesteer-vec-1" not in names(), "the worker ends with its VectorEnv"

@@ -127,7 +127,10 @@ pub fn step_within(
         Err(bad(
             dt_input,
             dt_s,
-            format!("a time step no longer than {duration_input} = {duration_s} s (the run would take no step)"),
+            format!(
+                "expected a time step no longer than {duration_input} = {duration_s} s (the run \
+                 would take no step)"
+            ),
         ))
     }
 }

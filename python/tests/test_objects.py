@@ -112,3 +112,18 @@ def test_a_policy_pickles_as_its_blob(small_config):
     blob = wakesteer.export({t: layers for t in range(3)}, small_config)
     p = pickle.loads(pickle.dumps(wakesteer.Policy.from_bytes(blob)))
     assert p.to_bytes() == blob and p.turbines == [0, 1, 2]
+
+
+def test_supersuits_vector_wrappers_take_the_environment(small_config):
+    ss = pytest.importorskip("supersuit")
+    for cpus in (0, 2):  # in this process, and pickled into two worker processes
+        v = ss.concat_vec_envs_v1(ss.pettingzoo_env_to_vec_env_v1(wakesteer.ParallelEnv(small_config)), 2,
+                                  num_cpus=cpus, base_class="gymnasium")
+        try:
+            obs, _ = v.reset(seed=1)
+            assert obs.shape == (6, 6)  # 2 farms x 3 turbines
+            for k in range(6):
+                obs, r, term, trunc, _ = v.step(np.zeros((6, 1), np.float32))
+            assert trunc.all() and np.all(np.isfinite(r))
+        finally:
+            v.close()

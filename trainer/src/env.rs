@@ -136,6 +136,9 @@ pub enum EnvError {
         /// The value.
         value: f64,
     },
+    /// The actions were not one finite value per agent (`actions.rs`: the rules the Python
+    /// package enforces too).
+    Action(crate::actions::ActionError),
 }
 
 impl std::fmt::Display for EnvError {
@@ -151,6 +154,7 @@ impl std::fmt::Display for EnvError {
                 "non-finite DEL from the {estimator} for turbine {turbine} of the {farm} farm ({value}); \
                  check the surrogate file (sim surrogate-check) and the inflow"
             ),
+            EnvError::Action(e) => write!(f, "{e}"),
         }
     }
 }
@@ -410,6 +414,7 @@ impl FarmEnv {
     /// [`YawDeadBand`] from the yaw the drive is at, exactly as the controller decides on the
     /// turbine; with none, the setpoint is the action's target, as before.
     pub fn step(&mut self, actions: &[f32]) -> Result<StepResult, EnvError> {
+        crate::actions::check_actions(actions, self.cfg.n_turbines).map_err(EnvError::Action)?;
         let band = self.header.yaw_deadband_deg;
         let setpoints: Vec<f64> = (0..self.cfg.n_turbines)
             .map(|i| {

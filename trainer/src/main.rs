@@ -351,6 +351,8 @@ impl TrainArgs {
         if let Some(s) = seed {
             cfg.train.seed = s;
         }
+        // The flags went around Config::load's check: the same ranges apply to them.
+        cfg.validate()?;
         for w in cfg.warnings() {
             eprintln!("warning: {w}");
         }

@@ -191,13 +191,9 @@ pub fn cell_tensor(
 fn psd_sqrt(phi: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
     let m = nalgebra::Matrix3::from_fn(|i, j| phi[i][j]);
     let e = nalgebra::SymmetricEigen::new(m);
-    let mut out = [[0.0; 3]; 3];
-    for i in 0..3 {
-        for j in 0..3 {
-            out[i][j] = e.eigenvectors[(i, j)] * e.eigenvalues[j].max(0.0).sqrt();
-        }
-    }
-    out
+    std::array::from_fn(|i| {
+        std::array::from_fn(|j| e.eigenvectors[(i, j)] * e.eigenvalues[j].max(0.0).sqrt())
+    })
 }
 
 /// The matrix that maps unit complex noise to the Fourier amplitudes of one grid cell:

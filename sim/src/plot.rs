@@ -117,12 +117,11 @@ pub fn power_yaw_png(path: &Path, series: &[(f64, Vec<f64>, Vec<f64>)]) -> Resul
     Ok(())
 }
 
+/// One panel of [`panels_png`]: `(title, y label, points)`.
+pub type Panel<'a> = (&'a str, &'a str, Vec<(f64, f64)>);
+
 /// Stacked line panels sharing one x axis: `(title, y label, points)` per panel.
-pub fn panels_png(
-    path: &Path,
-    x_label: &str,
-    panels: &[(&str, &str, Vec<(f64, f64)>)],
-) -> Result<(), PlotError> {
+pub fn panels_png(path: &Path, x_label: &str, panels: &[Panel<'_>]) -> Result<(), PlotError> {
     register_font()?;
     let h = 260 * panels.len().max(1) as u32;
     let root = BitMapBackend::new(path, (1100, h)).into_drawing_area();

@@ -142,44 +142,6 @@ pub fn run_farm(
     })
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::farm::{FarmConfig, FarmModels};
-    use crate::pool::BoxSpec;
-    use std::sync::Arc;
-
-    #[test]
-    fn a_run_writes_one_row_per_step_with_the_header_columns() {
-        let turb = BoxSpec::small(10.0, 0.05).generate(5).shared();
-        let cfg = FarmConfig::paper(6.0);
-        let models = Arc::new(FarmModels::new(&cfg, 1));
-        let mut farm = Farm::new(cfg, turb, models);
-        let mut csv = Vec::new();
-        let outputs = RunOutputs {
-            surrogate: None,
-            loads: true,
-        };
-        let s = run_farm(&mut farm, 620, &outputs, &mut csv, || {}).unwrap();
-        let text = String::from_utf8(csv).unwrap();
-        let lines: Vec<&str> = text.lines().collect();
-        assert_eq!(lines.len(), 621);
-        let cols = lines[0].split(',').count();
-        assert_eq!(cols, 1 + 7 * 3);
-        assert!(lines.iter().all(|l| l.split(',').count() == cols));
-        // Rainflow columns are empty before 600 s and filled after.
-        assert!(lines[100].ends_with(",,,"));
-        assert!(!lines[620].ends_with(','));
-        assert_eq!(s.mean_power_kw.len(), 3);
-        assert!(s
-            .del_rainflow_last_600s_knm
-            .unwrap()
-            .iter()
-            .all(|d| *d > 0.0));
-        assert!(s.mean_del_estimate_knm.is_none());
-    }
-}
-
 /// The farm's hub-height streamwise wind now, on a grid of `cell_m` cells covering the
 /// rotors with two diameters of margin upstream and to the sides and four downstream, as a
 /// PNG heat map with the rotors marked (wind frame: the wind blows toward +x).
@@ -225,4 +187,42 @@ pub fn flow_png(
             unit: "hub-height wind speed [m/s]",
         },
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::farm::{FarmConfig, FarmModels};
+    use crate::pool::BoxSpec;
+    use std::sync::Arc;
+
+    #[test]
+    fn a_run_writes_one_row_per_step_with_the_header_columns() {
+        let turb = BoxSpec::small(10.0, 0.05).generate(5).shared();
+        let cfg = FarmConfig::paper(6.0);
+        let models = Arc::new(FarmModels::new(&cfg, 1));
+        let mut farm = Farm::new(cfg, turb, models);
+        let mut csv = Vec::new();
+        let outputs = RunOutputs {
+            surrogate: None,
+            loads: true,
+        };
+        let s = run_farm(&mut farm, 620, &outputs, &mut csv, || {}).unwrap();
+        let text = String::from_utf8(csv).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        assert_eq!(lines.len(), 621);
+        let cols = lines[0].split(',').count();
+        assert_eq!(cols, 1 + 7 * 3);
+        assert!(lines.iter().all(|l| l.split(',').count() == cols));
+        // Rainflow columns are empty before 600 s and filled after.
+        assert!(lines[100].ends_with(",,,"));
+        assert!(!lines[620].ends_with(','));
+        assert_eq!(s.mean_power_kw.len(), 3);
+        assert!(s
+            .del_rainflow_last_600s_knm
+            .unwrap()
+            .iter()
+            .all(|d| *d > 0.0));
+        assert!(s.mean_del_estimate_knm.is_none());
+    }
 }

@@ -20,7 +20,7 @@ pub fn sector_points() -> Vec<(f64, f64)> {
     for c in centres {
         for r in [0.35, 0.65, 0.9] {
             for da in [-36.0, -18.0, 0.0, 18.0, 36.0] {
-                let a = (c + da as f64).to_radians();
+                let a = (c + da).to_radians();
                 pts.push((r * a.sin(), r * a.cos()));
             }
         }
@@ -93,28 +93,12 @@ impl SectorSensors {
     pub fn push(&mut self, u: &[f32; 60]) {
         if self.filled == self.window {
             let old = self.buf[self.head];
-            for i in 0..60 {
-                self.sum[i] -= old[i] as f64;
-                self.sumsq[i] -= (old[i] as f64).powi(2);
-            }
-            let d = sector_differences(&old);
-            for k in 0..2 {
-                self.diff_sum[k] -= d[k];
-                self.diff_sumsq[k] -= d[k] * d[k];
-            }
+            self.subtract(&old);
         } else {
             self.filled += 1;
         }
         self.buf[self.head] = *u;
-        for i in 0..60 {
-            self.sum[i] += u[i] as f64;
-            self.sumsq[i] += (u[i] as f64).powi(2);
-        }
-        let d = sector_differences(u);
-        for k in 0..2 {
-            self.diff_sum[k] += d[k];
-            self.diff_sumsq[k] += d[k] * d[k];
-        }
+        self.add(u);
         self.head = (self.head + 1) % self.window;
         self.since_resum += 1;
         if self.since_resum >= 4 * self.window {
@@ -126,17 +110,35 @@ impl SectorSensors {
             self.diff_sumsq = [0.0; 2];
             let n = self.filled;
             for k in 0..n {
-                let row = &self.buf[(self.head + self.window - n + k) % self.window];
-                for i in 0..60 {
-                    self.sum[i] += row[i] as f64;
-                    self.sumsq[i] += (row[i] as f64).powi(2);
-                }
-                let d = sector_differences(row);
-                for j in 0..2 {
-                    self.diff_sum[j] += d[j];
-                    self.diff_sumsq[j] += d[j] * d[j];
-                }
+                let row = self.buf[(self.head + self.window - n + k) % self.window];
+                self.add(&row);
             }
+        }
+    }
+
+    /// Adds one sample to the running sums.
+    fn add(&mut self, row: &[f32; 60]) {
+        for ((s, q), &v) in self.sum.iter_mut().zip(&mut self.sumsq).zip(row) {
+            *s += v as f64;
+            *q += (v as f64).powi(2);
+        }
+        let d = sector_differences(row);
+        for ((s, q), d) in self.diff_sum.iter_mut().zip(&mut self.diff_sumsq).zip(d) {
+            *s += d;
+            *q += d * d;
+        }
+    }
+
+    /// Removes one sample from the running sums.
+    fn subtract(&mut self, row: &[f32; 60]) {
+        for ((s, q), &v) in self.sum.iter_mut().zip(&mut self.sumsq).zip(row) {
+            *s -= v as f64;
+            *q -= (v as f64).powi(2);
+        }
+        let d = sector_differences(row);
+        for ((s, q), d) in self.diff_sum.iter_mut().zip(&mut self.diff_sumsq).zip(d) {
+            *s -= d;
+            *q -= d * d;
         }
     }
 

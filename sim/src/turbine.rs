@@ -49,7 +49,9 @@ impl TurbineCurves {
 
     fn interp(&self, table: &[f64], u: f64) -> f64 {
         let ws = &self.ws;
-        if !(u >= ws[0]) || u > ws[ws.len() - 1] {
+        // `None`: `u` is NaN (exactly the cases where `!(u >= ws[0])` holds but not `u < ws[0]`).
+        let below = matches!(u.partial_cmp(&ws[0]), None | Some(std::cmp::Ordering::Less));
+        if below || u > ws[ws.len() - 1] {
             return 0.0; // below cut-in (or NaN) and above cut-out
         }
         let i = ws.partition_point(|&w| w <= u).clamp(1, ws.len() - 1);

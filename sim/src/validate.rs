@@ -81,7 +81,14 @@ pub fn spacing_d(input: &str, spacing_d: f64) -> Result<(), InvalidInput> {
 
 /// Yaw offsets within the actuator's range (the model would clamp them silently).
 pub fn yaw_offsets(input: &str, yaw_deg: &[f64], limit_deg: f64) -> Result<(), InvalidInput> {
-    match yaw_deg.iter().find(|y| !(y.abs() <= limit_deg)) {
+    // Outside the range, or incomparable (NaN): what `!(y.abs() <= limit_deg)` accepts.
+    let outside = |y: &&f64| {
+        matches!(
+            y.abs().partial_cmp(&limit_deg),
+            None | Some(std::cmp::Ordering::Greater)
+        )
+    };
+    match yaw_deg.iter().find(outside) {
         None => Ok(()),
         Some(y) => Err(bad(
             input,
@@ -119,7 +126,7 @@ pub fn box_grid(grid_input: &str, spacing_input: &str, g: &BoxGrid) -> Result<()
         return Err(bad(grid_input, dims, "expected at least 2 points per axis"));
     }
     let sp = format!("{},{},{}", g.dx, g.dy, g.dz);
-    if !(g.dx > 0.0 && g.dy > 0.0 && g.dz > 0.0) || !(g.dx * g.dy * g.dz).is_finite() {
+    if !(g.dx > 0.0 && g.dy > 0.0 && g.dz > 0.0 && (g.dx * g.dy * g.dz).is_finite()) {
         return Err(bad(spacing_input, sp, "expected positive spacings in m"));
     }
     let (ly, lz) = (g.ny as f64 * g.dy, g.nz as f64 * g.dz);

@@ -122,7 +122,7 @@ fn every_superposition_keeps_one_wake_and_lies_between_max_and_sum() {
         );
         let ds = [0.4, 1.2, 0.9];
         let c = fold(&ds);
-        assert!(c >= 1.2 - 1e-12 && c <= 2.5 + 1e-12, "{name}: {c}");
+        assert!((1.2 - 1e-12..=2.5 + 1e-12).contains(&c), "{name}: {c}");
     }
 }
 

@@ -98,8 +98,7 @@ impl BladeModel {
         let (sg, cg) = yaw_rad.sin_cos();
         let (sp, cp) = psi.sin_cos();
         let mut m = 0.0;
-        for k in 0..ELEMENTS {
-            let [u, v, w] = inflow[k];
+        for (k, &[u, v, w]) in inflow.iter().enumerate() {
             // Rotor normal n = (cos g, sin g, 0), in-plane horizontal h = (-sin g, cos g, 0).
             let un = u * cg + v * sg;
             let uh = -u * sg + v * cg;

@@ -13,6 +13,9 @@ pub struct SevenPoint {
 }
 
 impl Default for SevenPoint {
+    // `c` is the rule's published 4-digit ring coordinate (0.8165 sin 60 deg), not
+    // `FRAC_1_SQRT_2` (0.70710678..., different bits): the published value, bit-exact results.
+    #[allow(clippy::approx_constant)]
     fn default() -> Self {
         let (a, b, c) = (0.8165, 0.4082, 0.7071);
         SevenPoint {

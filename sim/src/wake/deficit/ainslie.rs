@@ -228,7 +228,7 @@ impl AinslieDeficit {
 
 impl DeficitModel for AinslieDeficit {
     fn max_deficit(&self, x_r: f64, ct: f64) -> f64 {
-        if !(x_r >= 0.0) {
+        if x_r.is_nan() || x_r < 0.0 {
             return 0.0;
         }
         let fx = (x_r / X_ROW).min((self.n_x - 1) as f64 - 1e-9);
@@ -246,7 +246,7 @@ impl DeficitModel for AinslieDeficit {
     }
 
     fn deficit(&self, x_r: f64, ct: f64, r_r: f64) -> (f64, f64) {
-        if !(x_r >= 0.0) || r_r >= R_MAX {
+        if x_r.is_nan() || x_r < 0.0 || r_r >= R_MAX {
             return (0.0, 0.0);
         }
         let fx = (x_r / X_ROW).min((self.n_x - 1) as f64 - 1e-9);

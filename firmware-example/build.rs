@@ -4,9 +4,9 @@
 //! exist is a build error naming the path; a missing default file embeds an empty one (so
 //! the no-panic check builds without data), and the firmware then exits with code 2 (no
 //! policy) or 3 (no trace).
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
-fn stage(var: &str, default: &str, name: &str, out: &PathBuf) {
+fn stage(var: &str, default: &str, name: &str, out: &Path) {
     println!("cargo:rerun-if-env-changed={var}");
     let named = std::env::var(var).ok().map(PathBuf::from);
     let src = named.clone().unwrap_or_else(|| PathBuf::from(default));

@@ -86,9 +86,9 @@ fn main() -> ! {
         exit(code::BAD_TRACE)
     };
     let mut ctrls: [Option<Controller>; MAX_ACTORS] = Default::default();
-    for t in 0..trace.n_turbines.min(MAX_ACTORS) {
+    for (t, slot) in ctrls.iter_mut().enumerate().take(trace.n_turbines) {
         match Controller::new(&policy, t as u8) {
-            Ok(c) => ctrls[t] = Some(c),
+            Ok(c) => *slot = Some(c),
             Err(ControllerError::NotAPolicy { .. }) => {
                 out.str("ERROR not a yaw policy\n");
                 out.flush();

@@ -7,6 +7,9 @@ use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use wakesteer_export::{build_blob, synthetic, AlignedBytes, LayerSpec};
 use wakesteer_runtime::{Controller, Policy, ScadaSample};
 
+// The baseline is the textbook indexed loop on purpose: it is what the runtime's kernel is
+// measured against, so it stays in that form.
+#[allow(clippy::needless_range_loop)]
 fn naive_forward(layers: &[LayerSpec], obs: &[f32; 6]) -> f32 {
     let mut x = obs.to_vec();
     for l in layers {

@@ -16,8 +16,9 @@ fn forward_f64(layers: &[LayerSpec], obs: &[f32]) -> f64 {
         let mut y = vec![0.0f64; l.outputs];
         for (o, yo) in y.iter_mut().enumerate() {
             let mut a = 0.0f64;
-            for i in 0..l.inputs {
-                a += l.weights[o * l.inputs + i] as f64 * x[i];
+            let row = &l.weights[o * l.inputs..(o + 1) * l.inputs];
+            for (&w, &xi) in row.iter().zip(&x) {
+                a += w as f64 * xi;
             }
             a += l.bias[o] as f64;
             *yo = match l.activation {

@@ -417,7 +417,11 @@ impl Config {
             )));
         }
         let ratio = e.control_interval_s / e.sim_dt_s;
-        if !(e.sim_dt_s > 0.0) || (ratio - ratio.round()).abs() > 1e-9 || ratio < 1.0 {
+        if e.sim_dt_s.is_nan()
+            || e.sim_dt_s <= 0.0
+            || (ratio - ratio.round()).abs() > 1e-9
+            || ratio < 1.0
+        {
             return Err(Error::Config(
                 "config: env.control_interval_s must be a whole multiple of env.sim_dt_s".into(),
             ));

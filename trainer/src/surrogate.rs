@@ -256,13 +256,13 @@ pub fn fit(
     let mut mean = [0.0f64; SURROGATE_INPUTS];
     let mut std = [0.0f64; SURROGATE_INPUTS];
     for &i in train {
-        for k in 0..ni {
-            mean[k] += d.x[i][k] as f64 / train.len() as f64;
+        for (m, &x) in mean.iter_mut().zip(&d.x[i][..ni]) {
+            *m += x as f64 / train.len() as f64;
         }
     }
     for &i in train {
-        for k in 0..ni {
-            std[k] += (d.x[i][k] as f64 - mean[k]).powi(2) / train.len() as f64;
+        for ((s, &m), &x) in std.iter_mut().zip(&mean).zip(&d.x[i][..ni]) {
+            *s += (x as f64 - m).powi(2) / train.len() as f64;
         }
     }
     std.iter_mut().for_each(|s| *s = s.sqrt().max(1e-6));

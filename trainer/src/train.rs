@@ -327,7 +327,8 @@ pub fn train_steps(
     let pb = bar(e.box_pool as u64, "box pool");
     let mut episodes = Episodes::new(cfg, || pb.inc(1))?;
     pb.finish_and_clear();
-    let mut rebuild = |rng: &mut ChaCha8Rng| -> Result<(Vec<FarmEnv>, Vec<Vec<[f32; OBS_DIM]>>)> {
+    type Slots = (Vec<FarmEnv>, Vec<Vec<[f32; OBS_DIM]>>);
+    let mut rebuild = |rng: &mut ChaCha8Rng| -> Result<Slots> {
         let mut envs: Vec<FarmEnv> = (0..e.n_env)
             .map(|_| episodes.draw(rng))
             .collect::<Result<_>>()?;
@@ -429,7 +430,7 @@ pub fn train_steps(
         // All environments reach the reset interval together: checkpoint, then new episodes.
         if results[0].truncated {
             let episode = l.vector_step / e.reset_interval.max(1);
-            if episode % cfg.train.checkpoint_every_episodes.max(1) == 0 {
+            if episode.is_multiple_of(cfg.train.checkpoint_every_episodes.max(1)) {
                 metrics.flush().at(&metrics_path)?;
                 checkpoint::save(&ckpt, &l)?;
             }

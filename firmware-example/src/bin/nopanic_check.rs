@@ -12,6 +12,7 @@ use cortex_m_rt::entry;
 use wakesteer_firmware_example::{exit, POLICY};
 use wakesteer_runtime::{Controller, Policy, ScadaSample};
 
+#[cfg(not(feature = "locate"))]
 extern "Rust" {
     fn wakesteer_runtime_panic_path_is_reachable() -> !;
 }

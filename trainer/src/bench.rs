@@ -206,7 +206,7 @@ pub struct BenchReport {
     pub rainflow_training: Option<f64>,
 }
 
-/// The native-kernel child's one line: "<training steps/s> <update ms of all agents>".
+/// The native-kernel child's one line: `<training steps/s> <update ms of all agents>`.
 pub fn native_line(cfg: &Config, steps: usize) -> Result<String> {
     let t = training_throughput(cfg, steps)?;
     let u = update_secs(cfg, false, cfg.train.torch_threads, 20, 5)?;

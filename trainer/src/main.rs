@@ -6,6 +6,10 @@
 //! `surrogate fit` (the DEL surrogate, tch). Each subcommand is an `Args` struct with a
 //! `run()`; the work is in the library (`wakesteer_trainer`).
 
+// The doc comments in this file are clap's `--help` text, which prints them as written:
+// placeholders such as <out> must stay bare there, so rustdoc's HTML-tag check is off here.
+#![allow(rustdoc::invalid_html_tags)]
+
 use wakesteer_trainer::config::{Config, DeltaMax};
 use wakesteer_trainer::{bench, eval, surrogate, train};
 

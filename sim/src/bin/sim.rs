@@ -2,6 +2,10 @@
 //! the DEL surrogate's data, export boxes, or benchmark. Each subcommand is an `Args` struct
 //! with a `run()`; the work is in the library (`wakesteer_sim`).
 
+// The doc comments in this file are clap's `--help` text, which prints them as written:
+// placeholders such as <out> must stay bare there, so rustdoc's HTML-tag check is off here.
+#![allow(rustdoc::invalid_html_tags)]
+
 use anyhow::{anyhow, Context};
 use clap::{Parser, Subcommand};
 

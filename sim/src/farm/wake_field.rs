@@ -7,7 +7,7 @@ use super::Farm;
 use crate::turbine::{HUB_HEIGHT_M, ROTOR_DIAMETER_M};
 use crate::wake::ParticleMotionInput;
 
-/// A wake where it crosses one rotor's plane (see [`Farm::wake_crossing`]).
+/// A wake where it crosses one rotor's plane (see `Farm::wake_crossing`).
 #[derive(Clone, Copy, Debug)]
 pub struct WakeCrossing {
     source: usize,

@@ -170,7 +170,7 @@ pub fn random_farm_cases(n: usize, seed: u64, boxes: &[usize]) -> Vec<FarmCase> 
 /// the max-to-max Delta by several points, and the random cases put only a tenth of their
 /// rows there. Each case rolls its base box by a random lateral and vertical shift and draws
 /// its own small-scale field, so the cases on one box are not one turbulence realisation
-/// (a box's cases would otherwise differ in their yaws only). Yaw plans as [`yaw_plan`];
+/// (a box's cases would otherwise differ in their yaws only). Yaw plans as `yaw_plan`;
 /// in half of the cases the second turbine's yaw takes the sign of the first's (wake
 /// steering as a policy does it: both wakes pushed to one side, across the last rotor,
 /// where the farm's largest DELs are), and in half the last turbine stays at 0 (it has no

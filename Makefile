@@ -1,5 +1,5 @@
 # The two set-up commands of the README. Each installs what is missing first (idempotent).
-.PHONY: setup demo test measure bench surrogate
+.PHONY: setup demo test check lint measure bench surrogate
 
 setup:
 	bash scripts/setup.sh
@@ -11,6 +11,16 @@ demo: setup
 ## All tests (see scripts/test.sh).
 test: setup
 	bash scripts/test.sh
+
+## The fast tier for the edit loop (a couple of minutes on a warm cache): lint, then every
+## crate's unit tests (scripts/check.sh). `make check PROFILE=release` reuses a release build.
+check: setup
+	bash scripts/check.sh
+
+## The gates CI runs before `make test`: rustfmt, clippy and rustdoc with -D warnings
+## (scripts/lint.sh).
+lint: setup
+	bash scripts/lint.sh
 
 ## Measurements quoted in the README.
 measure: setup

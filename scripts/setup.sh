@@ -2,7 +2,7 @@
 # Installs what wakesteer needs and is missing; idempotent (a second run takes about a second).
 #   apt: qemu-system-arm (runs the Cortex-M4F firmware), binutils-arm-none-eabi (size, nm),
 #        fonts-dejavu-core (text in the PNG plots)
-#   rustup: the thumbv7em-none-eabihf target
+#   rustup: the thumbv7em-none-eabihf target, the rustfmt and clippy components (`make lint`)
 #   libtorch (torch 2.13.0 wheel from PyPI, for tch): scripts/setup-libtorch.sh
 set -euo pipefail
 sudo_cmd=""
@@ -20,4 +20,10 @@ if ! rustup target list --installed | grep -qx thumbv7em-none-eabihf; then
   echo "setup: rustup target add thumbv7em-none-eabihf"
   rustup target add thumbv7em-none-eabihf
 fi
+for component in rustfmt clippy; do
+  if ! rustup component list --installed | grep -q "^$component"; then
+    echo "setup: rustup component add $component"
+    rustup component add "$component"
+  fi
+done
 bash "$(dirname "$0")/setup-libtorch.sh" >/dev/null

@@ -3,7 +3,7 @@
 #   apt: qemu-system-arm (runs the Cortex-M4F firmware), binutils-arm-none-eabi (size, nm),
 #        fonts-dejavu-core (text in the PNG plots), gcc-arm-none-eabi and
 #        libnewlib-arm-none-eabi (the C firmware over the C ABI, firmware-example/c/)
-#   rustup: the thumbv7em-none-eabihf target
+#   rustup: the thumbv7em-none-eabihf target, the rustfmt and clippy components (`make lint`)
 #   cargo install: cbindgen (pinned: it generates the committed runtime-ffi/include/wakesteer.h,
 #        which the tests compare byte for byte)
 #   libtorch (torch 2.13.0 wheel from PyPI, for tch): scripts/setup-libtorch.sh
@@ -30,4 +30,10 @@ if [ "$(cbindgen --version 2>/dev/null)" != "cbindgen $cbindgen_version" ]; then
   echo "setup: cargo install cbindgen $cbindgen_version (about 2 minutes)"
   cargo install cbindgen --locked --version "$cbindgen_version"
 fi
+for component in rustfmt clippy; do
+  if ! rustup component list --installed | grep -q "^$component"; then
+    echo "setup: rustup component add $component"
+    rustup component add "$component"
+  fi
+done
 bash "$(dirname "$0")/setup-libtorch.sh" >/dev/null

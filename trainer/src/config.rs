@@ -138,6 +138,10 @@ fn is_zero(x: &f64) -> bool {
     *x == 0.0
 }
 
+fn is_zero_usize(x: &usize) -> bool {
+    *x == 0
+}
+
 fn is_one(x: &f64) -> bool {
     *x == 1.0
 }
@@ -308,6 +312,13 @@ pub struct LagrangianConfig {
     /// a third of its value (`reports/pilots/lagrangian-d20`); 0.95 (horizon 20) converges
     /// within the run.
     pub cost_gamma: f64,
+    /// Environments (the first `probe_envs` of `env.n_env`) that act with the deterministic
+    /// policy, tanh(mean), the one that is exported and runs on the turbine; when > 0 the
+    /// multiplier takes their cost instead of the pool's. 0 (the default): every environment
+    /// explores and the multiplier measures the stochastic policy, whose tanh-squashed noise
+    /// yaws less on average than the exported policy does (`reports/pilots/README.md`).
+    #[serde(skip_serializing_if = "is_zero_usize")]
+    pub probe_envs: usize,
 }
 
 impl Default for LagrangianConfig {
@@ -322,6 +333,7 @@ impl Default for LagrangianConfig {
             cost_ema: 0.9,
             warmup_steps: 0,
             cost_gamma: 0.0,
+            probe_envs: 0,
         }
     }
 }
@@ -478,6 +490,12 @@ impl Config {
             return Err(Error::Config(format!(
                 "config: lagrangian.cost_gamma = {}: expected [0, 1) (0: sac.gamma)",
                 l.cost_gamma
+            )));
+        }
+        if l.probe_envs >= e.n_env.max(1) {
+            return Err(Error::Config(format!(
+                "config: lagrangian.probe_envs = {}: expected fewer than env.n_env = {} (at least one environment explores)",
+                l.probe_envs, e.n_env
             )));
         }
         if !(0.0..1.0).contains(&l.cost_ema) {
@@ -672,6 +690,10 @@ mod tests {
             ("[train]\nthreads = 0", "train.threads"),
             ("[train]\ntorch_threads = 0", "train.torch_threads"),
             ("[train]\nupdates_per_step = 0", "train.updates_per_step"),
+            (
+                "[env]\nn_env = 4\n[lagrangian]\nprobe_envs = 4",
+                "lagrangian.probe_envs",
+            ),
         ] {
             let e = Config::from_toml(toml).expect_err(toml).to_string();
             assert!(e.contains(key), "{toml}: {e}");

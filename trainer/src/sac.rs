@@ -304,13 +304,21 @@ impl Agents {
     /// Stochastic actions for observations `[N, E, obs]` (agent-major) -> `N x E` values in
     /// [-1, 1], agent-major; the noise comes from torch's global generator.
     pub fn act(&self, obs: &Tensor) -> Vec<f32> {
-        let a = tch::no_grad(|| self.actors.sample(obs).0)
-            .contiguous()
-            .view([-1]);
-        let len = a.size()[0] as usize;
-        let mut v = vec![0f32; len];
-        a.copy_data(&mut v, len);
-        v
+        self.act_and_mean(obs).0
+    }
+
+    /// [`Agents::act`] and the deterministic actions tanh(mean) of the same pass (what the
+    /// exported policy commands), both agent-major; the same draw from the generator.
+    pub fn act_and_mean(&self, obs: &Tensor) -> (Vec<f32>, Vec<f32>) {
+        let (a, _, mean) = tch::no_grad(|| self.actors.sample(obs));
+        let flat = |t: Tensor| {
+            let t = t.contiguous().view([-1]);
+            let len = t.size()[0] as usize;
+            let mut v = vec![0f32; len];
+            t.copy_data(&mut v, len);
+            v
+        };
+        (flat(a), flat(mean))
     }
 
     /// One gradient step of every agent's critics, and of actor and alpha every

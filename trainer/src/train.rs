@@ -147,7 +147,8 @@ pub struct Learning {
 }
 
 /// Act: one action per environment and agent (`[env][agent]`), uniform random before
-/// `learning_starts`, else each agent's stochastic actor (all agents in one batched pass).
+/// `learning_starts`, else each agent's stochastic actor (all agents in one batched pass);
+/// the first `lagrangian.probe_envs` environments take the deterministic action instead.
 fn act(cfg: &Config, l: &mut Learning, obs: &[Vec<[f32; OBS_DIM]>]) -> Vec<Vec<f32>> {
     let (n_env, n_agents) = (obs.len(), l.agents.len());
     let mut actions = vec![vec![0f32; n_agents]; n_env];
@@ -165,13 +166,23 @@ fn act(cfg: &Config, l: &mut Learning, obs: &[Vec<[f32; OBS_DIM]>]) -> Vec<Vec<f
         }
     }
     let t = Tensor::from_slice(&flat).view([n_agents as i64, n_env as i64, OBS_DIM as i64]);
-    let acts = l.agents.act(&t);
-    for (i, per_env) in acts.chunks(n_env).enumerate() {
-        for (env_a, a) in actions.iter_mut().zip(per_env) {
-            env_a[i] = *a;
+    let probes = probe_envs(cfg);
+    let (acts, means) = l.agents.act_and_mean(&t);
+    for (i, (per_env, mean)) in acts.chunks(n_env).zip(means.chunks(n_env)).enumerate() {
+        for (k, env_a) in actions.iter_mut().enumerate() {
+            env_a[i] = if k < probes { mean[k] } else { per_env[k] };
         }
     }
     actions
+}
+
+/// Environments acting deterministically for the multiplier (0 without the Lagrangian cost).
+fn probe_envs(cfg: &Config) -> usize {
+    if objective::uses_cost(cfg) {
+        cfg.lagrangian.probe_envs
+    } else {
+        0
+    }
 }
 
 /// Step every environment with its actions, `threads` worker threads.
@@ -233,7 +244,13 @@ fn store(
     l.global_step += results.len();
     l.vector_step += 1;
     if objective::uses_cost(cfg) {
-        let pooled = signals.iter().map(|s| s.cost as f64).sum::<f64>() / signals.len() as f64;
+        // The deterministic probes' cost when there are any (the exported policy's), else the
+        // pool's.
+        let measured = match probe_envs(cfg) {
+            0 => &signals[..],
+            p => &signals[..p.min(signals.len())],
+        };
+        let pooled = measured.iter().map(|s| s.cost as f64).sum::<f64>() / measured.len() as f64;
         let warmup = match cfg.lagrangian.warmup_steps {
             0 => cfg.sac.learning_starts,
             w => w,

@@ -35,6 +35,8 @@ pub fn tiny_lagrangian(cache: &Path) -> Config {
     // near 0, under the target: it decays), so a short run exercises its state.
     c.lagrangian.warmup_steps = 1;
     c.lagrangian.lambda_init = 0.5;
+    // One of the two environments acts deterministically and feeds the multiplier.
+    c.lagrangian.probe_envs = 1;
     c
 }
 

@@ -269,6 +269,11 @@ impl Agents {
         self.cost_gamma = gamma;
     }
 
+    /// The cost critics' discount in use.
+    pub fn cost_gamma(&self) -> f64 {
+        self.cost_gamma
+    }
+
     /// Number of agents.
     pub fn len(&self) -> usize {
         self.n as usize

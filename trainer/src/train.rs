@@ -353,13 +353,17 @@ pub fn train_steps(
         Ok((envs, obs))
     };
 
+    let mut agents = Agents::new(
+        &cfg.sac,
+        n_agents,
+        OBS_DIM as i64,
+        objective::uses_cost(cfg),
+    )?;
+    if cfg.lagrangian.cost_gamma > 0.0 {
+        agents.set_cost_gamma(cfg.lagrangian.cost_gamma);
+    }
     let mut l = Learning {
-        agents: Agents::new(
-            &cfg.sac,
-            n_agents,
-            OBS_DIM as i64,
-            objective::uses_cost(cfg),
-        )?,
+        agents,
         buffers: (0..n_agents)
             .map(|_| ReplayBuffer::new(cfg.sac.buffer_size, OBS_DIM))
             .collect(),

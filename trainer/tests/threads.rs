@@ -71,3 +71,41 @@ fn new_keys_at_their_defaults_train_the_same_bits() {
     );
     let _ = std::fs::remove_dir_all(&root);
 }
+
+/// `lagrangian.cost_gamma` reaches the cost critics: a Lagrangian run with another cost
+/// discount trains other bits (it was once read and validated but never applied).
+#[test]
+fn the_cost_discount_is_applied_to_the_cost_critics() {
+    let _g = TORCH_RNG.lock().unwrap_or_else(|e| e.into_inner());
+    let root: PathBuf =
+        std::env::temp_dir().join(format!("wakesteer-costgamma-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&root);
+    let same_as_gamma = common::tiny_lagrangian(&root.join("boxes"));
+    let mut short = same_as_gamma.clone();
+    short.lagrangian.cost_gamma = 0.5;
+    let mut spelled = same_as_gamma.clone();
+    spelled.lagrangian.cost_gamma = same_as_gamma.sac.gamma;
+    let (a, b, c) = (root.join("a"), root.join("b"), root.join("c"));
+    for (cfg, dir) in [(&same_as_gamma, &a), (&short, &b), (&spelled, &c)] {
+        train_steps(cfg, "tiny", dir, 30, false).unwrap();
+    }
+    let lambda_cols = |d: &std::path::Path| -> Vec<String> {
+        metrics_without_throughput(d)
+            .iter()
+            .map(|l| l.rsplit(',').next().unwrap().to_string())
+            .collect()
+    };
+    // The critics' cost estimate (last column, Q_c x (1 - cost_gamma)) follows the discount.
+    assert_ne!(
+        lambda_cols(&a),
+        lambda_cols(&b),
+        "cost_gamma 0.5 changed nothing"
+    );
+    // cost_gamma = sac.gamma spelled out is the default (0) in every column but the
+    // config hash.
+    assert_eq!(
+        metrics_without_throughput(&a),
+        metrics_without_throughput(&c)
+    );
+    let _ = std::fs::remove_dir_all(&root);
+}

@@ -711,6 +711,8 @@ mod tests {
             "quick.toml",
             "grid9.toml",
             "paper-lagrangian.toml",
+            "ablation/lagrangian-no-yaw-term.toml",
+            "ablation/penalty-power-units.toml",
         ] {
             let path = format!("{}/../configs/{p}", env!("CARGO_MANIFEST_DIR"));
             Config::load(std::path::Path::new(&path)).unwrap();

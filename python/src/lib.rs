@@ -846,6 +846,39 @@ impl Policy {
             .collect()
     }
 
+    /// The blob header's controller settings, as the runtime decoded them (units in the
+    /// names): what a host needs to drive the controllers (`control_interval_s`, the yaw
+    /// range and rate, the dead band) and to check a farm against the policy (`n_turbines`).
+    #[getter]
+    fn header<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let h = self.policy.header();
+        let d = PyDict::new(py);
+        d.set_item("format_version", self.policy.format_version())?;
+        let kind = match h.kind {
+            wakesteer_export::runtime::BlobKind::YawPolicy => "yaw_policy",
+            wakesteer_export::runtime::BlobKind::DelSurrogate => "del_surrogate",
+            _ => "unknown",
+        };
+        d.set_item("kind", kind)?;
+        d.set_item("n_turbines", h.n_turbines)?;
+        d.set_item("input_dim", h.input_dim)?;
+        d.set_item("control_interval_s", h.control_interval_s)?;
+        let mode = match h.mode() {
+            wakesteer_export::runtime::blob::ActionMode::Setpoint => "setpoint",
+            wakesteer_export::runtime::blob::ActionMode::YawChange => "yaw_change",
+        };
+        d.set_item("action_mode", mode)?;
+        d.set_item("yaw_min_deg", h.yaw_min_deg)?;
+        d.set_item("yaw_max_deg", h.yaw_max_deg)?;
+        d.set_item("yaw_rate_deg_s", h.yaw_rate_deg_s)?;
+        d.set_item("yaw_deadband_deg", h.yaw_deadband_deg)?;
+        d.set_item("window_len", h.window_len)?;
+        d.set_item("ws_valid_min_ms", h.ws_valid_min_ms)?;
+        d.set_item("ws_valid_max_ms", h.ws_valid_max_ms)?;
+        d.set_item("yaw_valid_abs_max_deg", h.yaw_valid_abs_max_deg)?;
+        Ok(d)
+    }
+
     /// The blob's bytes.
     fn to_bytes<'py>(&self, py: Python<'py>) -> Bound<'py, PyBytes> {
         PyBytes::new(py, self.bytes.as_bytes())

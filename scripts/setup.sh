@@ -7,6 +7,9 @@
 #   cargo install: cbindgen (pinned: it generates the committed runtime-ffi/include/wakesteer.h,
 #        which the tests compare byte for byte)
 #   libtorch (torch 2.13.0 wheel from PyPI, for tch): scripts/setup-libtorch.sh
+#   ROSCO for the farm-controller tests (gfortran, cmake, libzmq3-dev, pkg-config from apt;
+#        rosco 2.10 and pyzmq from PyPI into the Python test venv; ROSCO's libdiscon.so with
+#        its ZeroMQ client built into ~/.cache/wakesteer/rosco-<version>/): scripts/setup-rosco.sh
 set -euo pipefail
 sudo_cmd=""
 [ "$(id -u)" -ne 0 ] && sudo_cmd="sudo"
@@ -37,3 +40,4 @@ for component in rustfmt clippy; do
   fi
 done
 bash "$(dirname "$0")/setup-libtorch.sh" >/dev/null
+bash "$(dirname "$0")/setup-rosco.sh"

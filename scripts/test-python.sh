@@ -4,7 +4,9 @@
 # (default ~/.cache/wakesteer/python-test-venv, kept between runs; WAKESTEER_VENV to change),
 # run its pytest suite (PettingZoo's and Gymnasium's API checks, bit-for-bit equality with
 # the trainer's environment, the bad-input rules, export layouts, the 1,000-load memory
-# test, pickling, the vector env, SB3), smoke runs of the single-file PyTorch I-SAC
+# test, pickling, the vector env, SB3, the ROSCO farm controller end to end against three
+# ROSCO turbines: python/tests/test_rosco_e2e.py, set up by scripts/setup-rosco.sh, which
+# `make test` runs first; required here, WAKESTEER_REQUIRE_ROSCO=1), smoke runs of the single-file PyTorch I-SAC
 # (examples/python/isac.py) and of SB3's SAC on the per-turbine wrapper
 # (examples/python/sb3_sac.py): each trains a few hundred steps, exports from its torch
 # modules, loads the blob and evaluates it with the runtime in the loop (the runtime's
@@ -27,7 +29,7 @@ if ! "$venv/bin/python" -c 'import torch' 2>/dev/null; then
   "$venv/bin/pip" install -q ${WAKESTEER_TORCH_INDEX:+--index-url "$WAKESTEER_TORCH_INDEX"} torch
   echo "test-python: torch installed in $((SECONDS - t0)) s" >&2
 fi
-"$venv/bin/pip" install -q "$repo/python[test,torch,sb3]"
+"$venv/bin/pip" install -q "$repo/python[test,torch,sb3,rosco]"
 source scripts/libtorch-env.sh
 CARGO_BUILD_JOBS=${CARGO_BUILD_JOBS:-1} cargo build --release -q -p wakesteer-trainer --bin trainer
 export WAKESTEER_TRAINER="$repo/target/release/trainer"
@@ -35,7 +37,7 @@ out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 # Boxes of the tests and the smoke run in the temporary folder, not the user's cache.
 export WAKESTEER_BOX_CACHE="$out/boxes"
-(cd python && "$venv/bin/pytest" -q tests)
+(cd python && WAKESTEER_REQUIRE_ROSCO=1 "$venv/bin/pytest" -q tests)
 # The PyTorch I-SAC, a few hundred steps on the tests' small config: trained, exported from
 # its nn.Modules, loaded back and evaluated through the runtime, whose actions must be
 # torch's (within float rounding).

@@ -7,6 +7,9 @@
 - ``wakesteer.Policy``: a policy blob evaluated by the turbine's own runtime code.
 - ``wakesteer.export``: write a blob from NumPy weights; ``wakesteer.export_torch`` from
   PyTorch modules or state dicts.
+- ``wakesteer.rosco``: a blob as the wind-farm controller of ROSCO turbines over ROSCO's
+  ZeroMQ interface (``python -m wakesteer.rosco``); ``wakesteer.rosco_sim`` runs ROSCO
+  turbines in ROSCO's simple simulation as its clients (``docs/rosco.md``).
 
 The environment is the trainer's (``trainer/src/env.rs``): the same config files, reward,
 episodes, bits and action rules (``trainer/src/actions.rs``; ``trainer rollout`` writes the

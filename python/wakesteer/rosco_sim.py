@@ -275,6 +275,9 @@ def _turbine_main(case: TurbineCase, model: Model, lib: str, address: str, durat
                 self.avrSWAP[23] = (case.flow_dir_deg - self.heading_deg) * deg2rad
                 self.avrSWAP[26] = case.wind_speed_ms
             super().call_discon()
+            if self.aviFAIL.value < 0:  # ROSCO's own error (ControllerInterface ignores it)
+                raise RuntimeError(f"ROSCO (ZMQ_ID {case.zmq_id}) failed at t = {self.avrSWAP[1]} s: "
+                                   + self.avcMSG.value.decode(errors="replace").strip())
 
         def call_controller(self, turbine_state, end=False):
             now = float(turbine_state["t"])

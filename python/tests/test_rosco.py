@@ -150,7 +150,7 @@ def test_a_nan_time_holds_the_offset_and_junk_never_raises():
     assert any("RuntimeError: boom" in m and "holds the last offset" in m for m in fc.messages)
 
 
-def test_a_policy_for_fewer_turbines_than_the_farm_is_refused_with_a_clear_message(tmp_path):
+def test_a_policy_for_fewer_turbines_than_the_farm_is_refused_with_a_clear_message(tmp_path, capsys):
     rng = np.random.default_rng(3)
     blob = wakesteer.export({0: small_actor(rng), 1: small_actor(rng)}, n_turbines=2)
     with pytest.raises(ValueError) as e:
@@ -165,7 +165,13 @@ def test_a_policy_for_fewer_turbines_than_the_farm_is_refused_with_a_clear_messa
     # The CLI says the same and exits 2, before binding anything.
     p = tmp_path / "two.bin"
     p.write_bytes(blob)
+    capsys.readouterr()
     assert rosco.main(["--policy", str(p), "--turbines", "3", "--address", "tcp://127.0.0.1:1"]) == 2
+    assert "but the policy has actors for turbine(s) [0, 1] only" in capsys.readouterr().err
+    assert rosco.main(["--policy", str(p), "--map", "1-0", "--address", "tcp://127.0.0.1:1"]) == 2
+    assert "--map '1-0': expected ZMQ_ID:turbine pairs" in capsys.readouterr().err
+    assert rosco.main(["--policy", str(tmp_path / "none.bin"), "--turbines", "1"]) == 2
+    assert "none.bin" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize("turbines,words", [
@@ -215,3 +221,13 @@ def test_setpoint_text_parses_back_exactly_in_c():
         assert struct.pack("<d", atof(text.encode())) == struct.pack("<d", float(v)), text
     # ROSCO's own server's 5 decimals would not be.
     assert float(f"{float(np.float32(0.1)):016.5f}") != float(np.float32(0.1))
+
+
+def test_a_restarted_turbine_starts_its_controller_afresh():
+    fc = rosco.FarmController(BLOB, 1, record=True, stream=None)
+    fresh = wakesteer.Policy.from_file(str(BLOB)).controller(0)
+    for t in (0.0, 10.0, 20.0, 30.0, 0.0, 10.0):
+        fc.update_setpoints(1, t, measurements(1, t))
+    assert [s.time_s for s in fc.steps] == [0.0, 10.0, 20.0, 30.0, 0.0, 10.0]
+    assert [s.command_deg for s in fc.steps[4:]] == [fresh.step(10.0, 270.0, 0.0)[0] for _ in range(2)]
+    assert any("ROSCO time went back from 30.0 s to 0.0 s" in m for m in fc.messages)

@@ -61,7 +61,6 @@ import math
 import os
 import struct
 import sys
-import time as _time
 from dataclasses import dataclass, field
 
 from ._native import Policy
@@ -196,11 +195,10 @@ class _Turbine:
     wind_speed_ms: float = math.nan
     flow_dir_deg: float = math.nan
     heading_deg: float = math.nan
-    heard_wall_s: float = math.nan
     next_instant_s: float = -math.inf
     command_deg: float = 0.0
     status: str = "waiting"
-    steps: int = 0
+    control_steps: int = 0
     calls: int = 0
     finished: bool = False
     warned: set = field(default_factory=set)
@@ -281,7 +279,14 @@ class FarmController:
         if not math.isfinite(t):
             t = _number(measurements, "Time")
         tb.calls += 1
-        tb.heard_wall_s = _time.monotonic()
+        if math.isfinite(t) and math.isfinite(tb.time_s) and t < tb.time_s - self.control_interval_s:
+            # A restarted simulation reuses its ZMQ_ID: start that turbine's controller afresh.
+            self.messages.append(f"ZMQ_ID {zid}: ROSCO time went back from {tb.time_s} s to {t} s "
+                                 "(a restarted turbine): its controller starts afresh")
+            if self.stream is not None:
+                print(f"wakesteer.rosco: {self.messages[-1]}", file=self.stream, flush=True)
+            tb.controller = self.policy.controller(tb.turbine)
+            tb.next_instant_s, tb.command_deg, tb.finished = -math.inf, 0.0, False
         tb.wind_speed_ms = _number(measurements, "HorWindV")
         heading = _number(measurements, "NacHeading")
         vane = _number(measurements, "NacVane")
@@ -337,7 +342,7 @@ class FarmController:
         cmd, status, action = tb.controller.step(ws, wd, yaw)
         tb.command_deg = cmd
         tb.status = status
-        tb.steps += 1
+        tb.control_steps += 1
         if status in ("sensorfault", "networkfault"):
             self._say((status, tb.zmq_id),
                       f"ZMQ_ID {tb.zmq_id} at t = {t} s: {status} (sample ws {ws} m/s, wd {wd} deg, "
@@ -386,7 +391,7 @@ class FarmController:
         for zid, tb in sorted(self.turbines.items()):
             state = "finished" if tb.finished else ("never heard from" if tb.calls == 0 else
                                                     f"last heard at t = {tb.time_s} s")
-            lines.append(f"ZMQ_ID {zid} -> turbine {tb.turbine}: {tb.steps} control steps, "
+            lines.append(f"ZMQ_ID {zid} -> turbine {tb.turbine}: {tb.control_steps} control steps, "
                          f"status {tb.status}, yaw offset {tb.command_deg} deg, {state}")
         return "\n".join(lines)
 
@@ -484,33 +489,46 @@ def main(argv=None) -> int:
             turbines = {}
             for pair in a.map.split(","):
                 z, _, t = pair.partition(":")
-                turbines[int(z)] = int(t)
+                try:
+                    turbines[int(z)] = int(t)
+                except ValueError:
+                    raise ValueError(f"--map {a.map!r}: expected ZMQ_ID:turbine pairs, e.g. 1:0,2:1") from None
         controller = FarmController(a.policy, turbines, angles=a.angles,
                                     x_axis_from_deg=a.x_axis_from_deg, record=a.record is not None)
     except ValueError as e:
         print(f"wakesteer.rosco: {e}", file=sys.stderr)
         return 2
+    try:
+        import zmq
+
+        _server_class()
+    except ImportError as e:
+        print(f"wakesteer.rosco: serving needs ROSCO's toolbox and pyzmq ({e}): "
+              "pip install 'wakesteer[rosco]' (docs/rosco.md)", file=sys.stderr)
+        return 2
+    try:
+        record = open(a.record, "w") if a.record else None
+    except OSError as e:
+        print(f"wakesteer.rosco: --record: {e}", file=sys.stderr)
+        return 2
+
     def ready():
         if not a.quiet:
             pairs = ", ".join(f"{z}->{t}" for z, t in sorted(controller.mapping.items()))
             print(f"wakesteer.rosco: serving {a.policy} (control interval {controller.control_interval_s} s) "
                   f"at {a.address} for ZMQ_IDs {pairs}", flush=True)
 
-    record = open(a.record, "w") if a.record else None
-    wire = None
-    if record is not None:
-        def wire(zid, measurements, reply):
-            steps = controller.steps[:]
-            controller.steps.clear()
-            for s in steps:
-                record.write(json.dumps({"step": s.__dict__}) + "\n")
-            record.write(json.dumps({"zmq_id": zid, "measurements": measurements,
-                                     "reply": reply.decode("ascii")}) + "\n")
-    import zmq
+    def write_record(zid, measurements, reply):
+        """The control steps since the last exchange, then the exchange, as JSON lines."""
+        for s in controller.steps:
+            record.write(json.dumps({"step": s.__dict__}) + "\n")
+        controller.steps.clear()
+        record.write(json.dumps({"zmq_id": zid, "measurements": measurements,
+                                 "reply": reply.decode("ascii")}) + "\n")
 
     code = 0
     try:
-        serve(controller, a.address, a.timeout, wire=wire, ready=ready)
+        serve(controller, a.address, a.timeout, wire=write_record if record else None, ready=ready)
     except FarmTimeout as e:
         print(f"wakesteer.rosco: {e}", file=sys.stderr, flush=True)
         code = 3

@@ -60,7 +60,7 @@ def main():
     model = rosco_sim.prepare_model(work / "model", yaw_deadband_deg=a.deadband)
     ctx = mp.get_context("fork")
     parent, child = ctx.Pipe()
-    server = ctx.Process(target=serve, args=(a.policy, address, a.turbines, child))
+    server = ctx.Process(target=serve, args=(a.policy, address, a.turbines, child), daemon=True)
     server.start()
     t0 = time.monotonic()
     cases = [rosco_sim.TurbineCase(z, wind_speed_ms=a.wind_speed) for z in range(1, a.turbines + 1)]

@@ -249,7 +249,7 @@ def test_a_killed_server_stops_the_turbines_in_bounded_time_with_a_clear_message
     ctx = mp.get_context("fork")
     address = f"tcp://127.0.0.1:{free_port()}"
     parent, child = ctx.Pipe()
-    server = ctx.Process(target=_server_child, args=(address, 20.0, 30.0, child))
+    server = ctx.Process(target=_server_child, args=(address, 20.0, 30.0, child), daemon=True)
     server.start()
     cases = [rosco_sim.TurbineCase(z) for z in (1, 2, 3)]
     t0 = time.monotonic()
@@ -270,7 +270,7 @@ def test_a_turbine_that_stops_sending_ends_the_server_cleanly(bed, tmp_path):
     ctx = mp.get_context("fork")
     address = f"tcp://127.0.0.1:{free_port()}"
     parent, child = ctx.Pipe()
-    server = ctx.Process(target=_server_child, args=(address, None, 5.0, child))
+    server = ctx.Process(target=_server_child, args=(address, None, 5.0, child), daemon=True)
     server.start()
     cases = [rosco_sim.TurbineCase(1), rosco_sim.TurbineCase(2), rosco_sim.TurbineCase(3, stop_at_s=30.0)]
     t0 = time.monotonic()
@@ -312,7 +312,7 @@ def test_bad_messages_in_rosco_s_server_loop_get_answers_not_a_crash():
         except BaseException as e:  # noqa: BLE001 - reported below
             failure.append(e)
 
-    thread = threading.Thread(target=run)
+    thread = threading.Thread(target=run, daemon=True)
     thread.start()
     ctx = zmq.Context()
     atof = c_atof()

@@ -62,6 +62,18 @@ def bits(x):
     return struct.pack("<d", x)
 
 
+def need_rosco_toolbox():
+    """pyzmq and ROSCO's toolbox (no DISCON build needed); skip or, where required, fail."""
+    try:
+        import zmq
+        import rosco.toolbox.control_interface  # noqa: F401
+    except ImportError as e:
+        if os.environ.get("WAKESTEER_REQUIRE_ROSCO") == "1":
+            pytest.fail(f"ROSCO is not set up: {e}; run scripts/setup-rosco.sh")
+        pytest.skip(f"ROSCO is not set up ({e}); scripts/setup-rosco.sh installs it")
+    return zmq
+
+
 @pytest.fixture(scope="module")
 def bed(tmp_path_factory):
     """The CLI server (started first: its rosco import overlaps ours), ROSCO's toolbox
@@ -295,13 +307,7 @@ def test_bad_messages_in_rosco_s_server_loop_get_answers_not_a_crash():
     ROSCO's C client would (17 fields, %.6e): an unknown ZMQ_ID and a NaN wind speed are
     answered (neutral setpoints; a sensor-fault offset), and the loop ends normally when
     both turbines send ROSCO's end signal."""
-    try:
-        import zmq
-        import rosco.toolbox.control_interface  # noqa: F401
-    except ImportError as e:
-        if os.environ.get("WAKESTEER_REQUIRE_ROSCO") == "1":
-            pytest.fail(f"ROSCO is not set up: {e}")
-        pytest.skip(f"ROSCO is not set up ({e})")
+    zmq = need_rosco_toolbox()
     address = f"tcp://127.0.0.1:{free_port()}"
     fc = wrosco.FarmController(BLOB, 3, stream=None)
     failure = []
@@ -344,3 +350,25 @@ def test_bad_messages_in_rosco_s_server_loop_get_answers_not_a_crash():
     assert not thread.is_alive() and not failure, failure
     assert any("ZMQ_ID 9 is not one of" in m for m in fc.messages)
     assert fc.turbines[1].status == "sensorfault" and fc.turbines[1].finished
+
+
+def test_a_message_rosco_cannot_parse_stops_the_cli_with_its_error(capsys):
+    """Not the farm controller's input: ROSCO's own parser refuses it; the CLI says so and
+    exits 1 instead of a traceback."""
+    zmq = need_rosco_toolbox()
+    address = f"tcp://127.0.0.1:{free_port()}"
+    result = []
+    thread = threading.Thread(target=lambda: result.append(wrosco.main(
+        ["--policy", str(BLOB), "--address", address, "--turbines", "3", "--timeout", "10", "--quiet"])),
+        daemon=True)
+    thread.start()
+    ctx = zmq.Context()
+    s = ctx.socket(zmq.REQ)
+    s.setsockopt(zmq.LINGER, 0)
+    s.connect(address)
+    s.send(b"not,ROSCO's,measurements")
+    thread.join(20)
+    s.close()
+    ctx.term()
+    assert result == [1]
+    assert "ROSCO's server loop stopped: ValueError" in capsys.readouterr().err

@@ -538,6 +538,9 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("wakesteer.rosco: interrupted", file=sys.stderr, flush=True)
         code = 130
+    except Exception as e:  # noqa: BLE001 - ROSCO's own loop (a message it cannot parse, say)
+        print(f"wakesteer.rosco: ROSCO's server loop stopped: {type(e).__name__}: {e}", file=sys.stderr, flush=True)
+        code = 1
     finally:
         if record is not None:
             record.close()

@@ -4,7 +4,7 @@
 //! `wakesteer.env` and `wakesteer.gym` turn these into PettingZoo and Gymnasium
 //! environments. No libtorch: the trainer is built without its `torch` feature.
 //!
-//! Actions and episodes follow the trainer's rules (`wakesteer_trainer::actions`): one
+//! Actions and episodes follow the trainer's rules (`wakesteer_env::actions`): one
 //! finite action per agent (finite values outside [-1, 1] clamped), boxes from the pool, no
 //! step before a reset or after a truncation. Observations cross as little-endian f32 bytes
 //! in a `bytearray` (`numpy.frombuffer` reads them writable, without a further copy);
@@ -16,12 +16,12 @@ use pyo3::prelude::*;
 use pyo3::types::{PyByteArray, PyBytes, PyDict, PyList, PyTuple};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{mpsc, Arc, Condvar, Mutex};
+use wakesteer_env::actions::{check_actions, check_box, check_step, ActionError};
+use wakesteer_env::config::{Config, LagrangianConfig};
+use wakesteer_env::env::{header_for, FarmEnv, StepResult};
+use wakesteer_env::episodes::Episodes;
 use wakesteer_export::runtime::{Activation, OBS_DIM};
 use wakesteer_export::{build_blob, ActorSpec, AlignedBytes, LayerSpec, PolicySpec, Provenance};
-use wakesteer_trainer::actions::{check_actions, check_box, check_step, ActionError};
-use wakesteer_trainer::config::{Config, LagrangianConfig};
-use wakesteer_trainer::env::{header_for, FarmEnv, StepResult};
-use wakesteer_trainer::episodes::Episodes;
 
 fn value_err(e: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(e.to_string())
@@ -775,7 +775,7 @@ fn box_plan(
 ) -> PyResult<BoxPlan> {
     let cfg = load_config(config, overrides)?;
     let episodes = Episodes::lazy(&cfg).map_err(value_err)?;
-    let spec = wakesteer_trainer::episodes::box_spec(&cfg);
+    let spec = wakesteer_env::episodes::box_spec(&cfg);
     let g = &spec.grid;
     let box_bytes = (g.nx * g.ny * g.nz * 3 * 4) as u64;
     let dir = std::path::Path::new(&cfg.env.box_cache);

@@ -15,9 +15,7 @@ pub mod layout;
 pub mod loads;
 pub mod mann;
 pub mod parallel;
-pub mod plot;
 pub mod pool;
-pub mod progress;
 pub mod run;
 pub mod sensors;
 pub mod turbine;
@@ -25,6 +23,6 @@ pub mod turbulence_box;
 pub mod validate;
 pub mod wake;
 
-pub use farm::{Farm, FarmConfig, FarmModels, TurbineState};
+pub use farm::{box_width_warning, Farm, FarmConfig, FarmModels, FarmSpec, TurbineState};
 pub use turbulence_box::{BoxGrid, BoxMeta, TurbulenceBox};
 pub use wake::WakeModels;

@@ -150,7 +150,7 @@ pub fn flow_png(
     cell_m: f64,
     title: &str,
     path: &std::path::Path,
-) -> Result<(), crate::plot::PlotError> {
+) -> Result<(), wakesteer_plot::PlotError> {
     let d = crate::turbine::ROTOR_DIAMETER_M;
     let pts: Vec<(f64, f64)> = farm.turbines().iter().map(|t| (t.x_m, t.y_m)).collect();
     let fold = |f: fn(f64, f64) -> f64, init: f64, g: fn(&(f64, f64)) -> f64| {
@@ -175,9 +175,9 @@ pub fn flow_png(
         .flat_map(|&y| xs.iter().map(move |&x| farm.hub_height_u(x, y)))
         .collect();
     let ws = farm.config().ws_ms;
-    crate::plot::field_png(
+    wakesteer_plot::field_png(
         path,
-        &crate::plot::FieldPanel {
+        &wakesteer_plot::FieldPanel {
             title,
             xs: &xs,
             ys: &ys,

@@ -2,7 +2,6 @@
 //! kind (as rustfft's `check_fft_algorithm` runs every FFT): a new model is tested by adding
 //! it to its list. Then every combination [`WakeModels`] can name builds and runs a farm.
 
-use clap::ValueEnum;
 use std::sync::Arc;
 use wakesteer_sim::pool::BoxSpec;
 use wakesteer_sim::wake::*;
@@ -167,11 +166,11 @@ fn every_rotor_average_is_normalised_centred_and_on_the_rotor() {
 fn every_named_combination_builds_a_farm_that_runs() {
     let turb = BoxSpec::small(10.0, 0.05).generate(11).shared();
     let mut n = 0;
-    for deflection in DeflectionKind::value_variants() {
-        for superposition in SuperpositionKind::value_variants() {
-            for added_turbulence in AddedTurbulenceKind::value_variants() {
-                for rotor_average in RotorAverageKind::value_variants() {
-                    for deficit in DeficitKind::value_variants() {
+    for deflection in DeflectionKind::ALL {
+        for superposition in SuperpositionKind::ALL {
+            for added_turbulence in AddedTurbulenceKind::ALL {
+                for rotor_average in RotorAverageKind::ALL {
+                    for deficit in DeficitKind::ALL {
                         let mut cfg = FarmConfig::paper(6.0);
                         cfg.wake = WakeModels {
                             deficit: *deficit,

@@ -26,10 +26,10 @@ pub fn env_step_cpu_s(cfg: &Config, estimator: DelEstimator, steps: usize) -> Re
     let mut e = cfg.env.clone();
     e.del_estimator = estimator;
     let turb = train::pool_box(cfg, e.box_seed)?;
-    let models = Arc::new(FarmModels::new(&farm_config(&e), 1));
+    let models = Arc::new(FarmModels::new(&farm_config(&e)?, 1));
     let sur = Arc::new(DelSurrogate::open(Path::new(&e.surrogate))?);
     let t_spin = thread_cpu_s();
-    let mut env = FarmEnv::developed(&e, turb, models, sur, estimator == DelEstimator::Rainflow);
+    let mut env = FarmEnv::developed(&e, turb, models, sur, estimator == DelEstimator::Rainflow)?;
     env.reset();
     let spin = thread_cpu_s() - t_spin;
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);

@@ -1,17 +1,19 @@
 //! The trainer library's one error type. Every public function returns [`Error`], so a caller
 //! can tell a bad config from a full disk from a diverged network without parsing messages;
-//! the `trainer` binary adds what it was doing (anyhow) and prints the chain.
+//! the `trainer` binary adds what it was doing (anyhow) and prints the chain. The
+//! environment crate's errors ([`wakesteer_env::Error`]) arrive as the same-named variants
+//! here (a bad config is [`Error::Config`] wherever it was found).
 
 use std::path::{Path, PathBuf};
 use wakesteer_export::ExportError;
+use wakesteer_plot::PlotError;
 use wakesteer_runtime::{BlobError, ControllerError};
 use wakesteer_sim::loads::check::RowsError;
 use wakesteer_sim::loads::surrogate::SurrogateError;
-use wakesteer_sim::plot::PlotError;
 use wakesteer_sim::turbulence_box::BoxError;
 use wakesteer_sim::validate::InvalidInput;
 
-use crate::env::EnvError;
+use wakesteer_env::EnvError;
 
 /// Why a trainer operation failed.
 #[derive(Debug, thiserror::Error)]
@@ -54,7 +56,6 @@ pub enum Error {
     #[error("checkpoint lacks {0}")]
     MissingTensor(String),
     /// libtorch failed.
-    #[cfg(feature = "torch")]
     #[error("libtorch: {0}")]
     Torch(#[from] tch::TchError),
     /// The environment refused a step (a non-finite DEL, a controller fault).
@@ -100,19 +101,30 @@ pub enum Error {
     /// A fitted surrogate does not meet its own checks, or its data is unusable.
     #[error("surrogate fit: {0}")]
     Fit(String),
+    /// An environment error of a kind the trainer has no variant of its own for.
+    #[error(transparent)]
+    Environment(wakesteer_env::Error),
 }
 
-impl Error {
-    /// A config error from text that came from `source` (a file, or a field of a study
-    /// plan): the TOML error names it as its path, a refused value gets it as a prefix.
-    pub(crate) fn in_config_source(self, source: &Path) -> Self {
-        match self {
-            Error::Toml { source: e, .. } => Error::Toml {
-                path: Some(source.to_path_buf()),
-                source: e,
-            },
-            Error::Config(m) => Error::Config(format!("{}: {m}", source.display())),
-            other => other,
+impl From<wakesteer_env::Error> for Error {
+    fn from(e: wakesteer_env::Error) -> Self {
+        use wakesteer_env::Error as E;
+        match e {
+            E::Io { path, source } => Error::Io { path, source },
+            E::Toml { path, source } => Error::Toml { path, source },
+            E::TomlWrite(e) => Error::TomlWrite(e),
+            E::Config(m) => Error::Config(m),
+            E::Usage(m) => Error::Usage(m),
+            E::Malformed { path, reason } => Error::Malformed { path, reason },
+            E::Env { at, source } => Error::Env { at, source },
+            E::Box(e) => Error::Box(e),
+            E::Surrogate(e) => Error::Surrogate(e),
+            E::Input(e) => Error::Input(e),
+            E::Plot(e) => Error::Plot(e),
+            E::Export(e) => Error::Export(e),
+            E::Blob { path, source } => Error::Blob { path, source },
+            E::Controller(e) => Error::Controller(e),
+            other => Error::Environment(other),
         }
     }
 }
@@ -136,7 +148,6 @@ impl<T> IoAt<T> for std::io::Result<T> {
 }
 
 /// Attach the path to a TOML parse error.
-#[cfg_attr(not(feature = "torch"), allow(dead_code))]
 pub(crate) fn toml_at(path: &Path) -> impl FnOnce(toml::de::Error) -> Error + '_ {
     move |source| Error::Toml {
         path: Some(path.to_path_buf()),
@@ -145,7 +156,6 @@ pub(crate) fn toml_at(path: &Path) -> impl FnOnce(toml::de::Error) -> Error + '_
 }
 
 /// A malformed file.
-#[cfg_attr(not(feature = "torch"), allow(dead_code))]
 pub(crate) fn malformed(path: &Path, reason: impl Into<String>) -> Error {
     Error::Malformed {
         path: path.to_path_buf(),

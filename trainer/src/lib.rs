@@ -1,40 +1,26 @@
-//! wakesteer-trainer: the multi-agent wake-steering environment, the DEL surrogate fit, I-SAC
-//! training and evaluation, and the paper's study (`reproduce`, with the static-yaw
-//! reference). The `trainer` binary is the CLI.
+//! wakesteer-trainer: learning yaw policies in the environment of `wakesteer-env`: I-SAC
+//! (one SAC agent per turbine, libtorch through tch), the training loop with its
+//! checkpoints, the learning signal (penalty or Lagrangian), the DEL surrogate fit, the
+//! throughput bench and the paper's study (`reproduce`). The `trainer` binary is the CLI.
+//!
+//! The environment, its config, episodes, reward, evaluation and static-yaw search live in
+//! `wakesteer-env` (no libtorch); they are re-exported here under their old paths
+//! (`wakesteer_trainer::config`, `::env`, `::eval`, ...).
 
-// Without libtorch (`default-features = false`): the environment, its config, reward and
-// episodes, evaluation through the runtime, and the static-yaw search; the Python package
-// builds on these.
-pub mod actions;
-pub mod config;
-pub mod env;
-pub mod episodes;
+pub use wakesteer_env::{actions, config, env, episodes, eval, reward, static_yaw};
+
+pub mod adam;
+pub mod bench;
+pub mod checkpoint;
 pub mod error;
-pub mod eval;
+pub mod gemm_rate;
 pub mod lagrangian;
 pub mod metrics;
 pub mod objective;
-pub mod reward;
-pub mod static_yaw;
-
-// Learning, with libtorch (feature `torch`, on by default).
-#[cfg(feature = "torch")]
-pub mod adam;
-#[cfg(feature = "torch")]
-pub mod bench;
-#[cfg(feature = "torch")]
-pub mod checkpoint;
-#[cfg(feature = "torch")]
-pub mod gemm_rate;
-#[cfg(feature = "torch")]
 pub mod replay;
-#[cfg(feature = "torch")]
 pub mod reproduce;
-#[cfg(feature = "torch")]
 pub mod sac;
-#[cfg(feature = "torch")]
 pub mod surrogate;
-#[cfg(feature = "torch")]
 pub mod train;
 
 pub use error::{Error, Result};

@@ -49,7 +49,7 @@ pub fn plot_metrics(metrics: &Path, png: &Path) -> Result<()> {
             panels.push(("cost critics' estimate x (1 - gamma)", "cost", smooth(q)));
         }
     }
-    Ok(wakesteer_sim::plot::panels_png(
+    Ok(wakesteer_plot::panels_png(
         png,
         "environment steps",
         &panels,

@@ -338,7 +338,7 @@ pub fn fit(
             ..Default::default()
         }
         .build(&vs, cfg.lr)?;
-        let pb = wakesteer_sim::progress::bar(cfg.epochs as u64, "fit epochs");
+        let pb = wakesteer_plot::progress::bar(cfg.epochs as u64, "fit epochs");
         for epoch in 0..cfg.epochs {
             let loss = ((net(&xt) - &yt).square() * &wt).mean(Kind::Float);
             opt.backward_step(&loss);

@@ -24,7 +24,7 @@ use std::time::Instant;
 use tch::Tensor;
 use wakesteer_export::runtime::OBS_DIM;
 use wakesteer_export::{build_blob, ActorSpec, PolicySpec, Provenance};
-use wakesteer_sim::progress::bar;
+use wakesteer_plot::progress::bar;
 
 pub use crate::metrics::plot_metrics;
 
@@ -331,7 +331,7 @@ pub fn train_steps(
     let mut rebuild = |rng: &mut ChaCha8Rng| -> Result<Slots> {
         let mut envs: Vec<FarmEnv> = (0..e.n_env)
             .map(|_| episodes.draw(rng))
-            .collect::<Result<_>>()?;
+            .collect::<wakesteer_env::Result<_>>()?;
         let obs = envs.iter_mut().map(|v| v.observation()).collect();
         Ok((envs, obs))
     };

@@ -43,20 +43,23 @@ fn trainer_refuses_meaningless_config_values_by_key() {
 fn library_errors_say_what_kind_of_failure_they_are() {
     use wakesteer_trainer::config::Config;
     use wakesteer_trainer::Error;
+    // The config is the environment crate's (wakesteer_env::Error); the trainer's error
+    // keeps the kind when it passes one on (Error::from).
+    use wakesteer_env::Error as EnvCrateError;
     assert!(matches!(
         Config::from_toml("[env]\ntii = 0.05"),
-        Err(Error::Toml { path: None, .. })
+        Err(EnvCrateError::Toml { path: None, .. })
     ));
     assert!(matches!(
         Config::from_toml("[env]\nti = 5"),
-        Err(Error::Input(ref x)) if x.input == "env.ti"
+        Err(EnvCrateError::Input(ref x)) if x.input == "env.ti"
     ));
     assert!(matches!(
-        Config::from_toml("[env]\nyaw_limit_deg = 120"),
+        Config::from_toml("[env]\nyaw_limit_deg = 120").map_err(Error::from),
         Err(Error::Config(ref m)) if m.contains("env.yaw_limit_deg")
     ));
     let missing = std::path::Path::new("/nonexistent/wakesteer.toml");
-    match Config::load(missing) {
+    match Config::load(missing).map_err(Error::from) {
         Err(Error::Io { path, .. }) => assert_eq!(path, missing),
         other => panic!("expected Error::Io, got {other:?}"),
     }

@@ -25,14 +25,14 @@ fn parts() -> (
     };
     cfg.surrogate = concat!(env!("CARGO_MANIFEST_DIR"), "/../sim/data/del_surrogate.bin").into();
     let turb = BoxSpec::small(10.0, 0.05).generate(2).shared();
-    let models = Arc::new(FarmModels::new(&farm_config(&cfg), 1));
+    let models = Arc::new(FarmModels::new(&farm_config(&cfg).unwrap(), 1));
     let sur = Arc::new(DelSurrogate::open(std::path::Path::new(&cfg.surrogate)).unwrap());
     (cfg, turb, models, sur)
 }
 
 fn setup() -> (EnvConfig, FarmEnv) {
     let (cfg, turb, models, sur) = parts();
-    let env = FarmEnv::new(&cfg, turb, models, sur);
+    let env = FarmEnv::new(&cfg, turb, models, sur).unwrap();
     (cfg, env)
 }
 
@@ -116,7 +116,8 @@ fn windows_hold_developed_flow_only(f: &Farm) -> bool {
 #[test]
 fn developed_flow_keeps_the_wake_arrival_out_of_every_del_window() {
     let (cfg, turb, models, sur) = parts();
-    let mut env = FarmEnv::developed(&cfg, turb.clone(), models.clone(), sur.clone(), true);
+    let mut env =
+        FarmEnv::developed(&cfg, turb.clone(), models.clone(), sur.clone(), true).unwrap();
     env.reset();
     // When the first action is taken: both farms' sensor windows (the surrogate's inputs)
     // start after the wakes' arrival at the last turbine, and the rainflow windows are full
@@ -138,7 +139,7 @@ fn developed_flow_keeps_the_wake_arrival_out_of_every_del_window() {
     assert_eq!(r.rainflow.as_ref().unwrap().delta_pct, 0.0);
     assert_eq!(r.power_agent_kw, r.power_baseline_kw);
     // The old start (fresh farms and a 3-step warm-up) fails the same check.
-    let mut fresh = FarmEnv::new(&cfg, turb, models, sur);
+    let mut fresh = FarmEnv::new(&cfg, turb, models, sur).unwrap();
     fresh.reset();
     assert!(!windows_hold_developed_flow_only(fresh.agents_farm()));
 }
@@ -148,7 +149,7 @@ fn rainflow_estimator_drives_the_reward() {
     let (mut cfg, turb, models, sur) = parts();
     cfg.del_estimator = DelEstimator::Rainflow;
     cfg.delta_max = wakesteer_trainer::config::DeltaMax::Pct(0.0);
-    let mut env = FarmEnv::developed(&cfg, turb, models, sur, true);
+    let mut env = FarmEnv::developed(&cfg, turb, models, sur, true).unwrap();
     env.reset();
     let mut last = None;
     for _ in 0..40 {
@@ -192,7 +193,7 @@ fn a_non_finite_del_estimate_is_an_error_not_a_zero_penalty() {
         ],
     }];
     let bad = DelSurrogate::from_aligned(AlignedBytes::new(&build_blob(&spec).unwrap())).unwrap();
-    let mut env = FarmEnv::new(&cfg, turb, models, Arc::new(bad));
+    let mut env = FarmEnv::new(&cfg, turb, models, Arc::new(bad)).unwrap();
     env.reset();
     match env.step(&[0.0, 0.0, 0.0]) {
         Err(EnvError::NonFiniteDel { estimator, .. }) => assert_eq!(estimator, "surrogate"),
@@ -260,7 +261,7 @@ fn the_dead_band_moves_the_yaw_as_the_turbine_would() {
     use wakesteer_export::runtime::YawDeadBand;
     let (mut cfg, turb, models, sur) = parts();
     cfg.yaw_deadband_deg = 2.0;
-    let mut env = FarmEnv::new(&cfg, turb.clone(), models.clone(), sur.clone());
+    let mut env = FarmEnv::new(&cfg, turb.clone(), models.clone(), sur.clone()).unwrap();
     env.reset();
     let header = header_for(
         &cfg,
@@ -328,7 +329,7 @@ fn the_dead_band_moves_the_yaw_as_the_turbine_would() {
     }
     // The same actions without a band chatter.
     cfg.yaw_deadband_deg = 0.0;
-    let mut env = FarmEnv::new(&cfg, turb, models, sur);
+    let mut env = FarmEnv::new(&cfg, turb, models, sur).unwrap();
     env.reset();
     let mut rng_state = 7u32;
     let mut jitter = || {

@@ -133,7 +133,7 @@ fn eval_reports_both_estimators_and_the_real_controller_status() {
     // Box seeds 1..=60 are the paper config's training pool.
     assert!(matches!(
         check_unseen_box(&cfg, 60),
-        Err(wakesteer_trainer::Error::Usage(m)) if m.contains("training pool")
+        Err(wakesteer_env::Error::Usage(m)) if m.contains("training pool")
     ));
     assert!(check_unseen_box(&cfg, 1000).is_ok());
     let _ = std::fs::remove_dir_all(&dir);

@@ -15,10 +15,12 @@
 //! this file holds the farm itself and its time step.
 
 mod config;
+pub mod spec;
 mod turbines;
 mod wake_field;
 
 pub use config::{FarmConfig, FarmModels};
+pub use spec::{box_width_warning, FarmSpec};
 pub use turbines::TurbineState;
 
 use crate::sensors::{sector_points, SectorSensors, SlidingMean};

@@ -1,6 +1,6 @@
 //! The wake model as a choice of parts, one per kind (deficit, deflection, superposition,
 //! added turbulence, rotor average), as PyWake and DYNAMIKS compose theirs. [`WakeModels`]
-//! names the choice (serde for configs, clap for `sim run`) and [`WakeModels::build`] makes
+//! names the choice (serde for configs; the `sim` binary maps its flags onto it) and [`WakeModels::build`] makes
 //! the parts; [`crate::FarmModels::from_parts`] takes parts directly for library users.
 
 use super::added_turbulence::{AddedTurbulence, MadsenAddedTurbulence};
@@ -11,7 +11,7 @@ use super::superposition::{LinearSum, SquaredSum, Superposition};
 use serde::{Deserialize, Serialize};
 
 /// Deficit model.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum DeficitKind {
     /// Ainslie eddy-viscosity DWM deficit (Madsen et al. 2010), tabulated per TI.
@@ -20,12 +20,11 @@ pub enum DeficitKind {
 }
 
 /// Deflection (self-induced wake motion) model.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum DeflectionKind {
     /// Hill-vortex self-induced motion (the paper's set-up).
     #[default]
-    #[value(name = "hill", alias = "hill-vortex")]
     HillVortex,
     /// Jimenez skew-angle deflection.
     Jimenez,
@@ -34,7 +33,7 @@ pub enum DeflectionKind {
 }
 
 /// Superposition of several wakes' deficits.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum SuperpositionKind {
     /// Linear sum (DYNAMIKS' default).
@@ -45,7 +44,7 @@ pub enum SuperpositionKind {
 }
 
 /// Wake-added turbulence.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum AddedTurbulenceKind {
     /// Madsen's deficit and gradient weights on a small-scale isotropic field.
@@ -56,7 +55,7 @@ pub enum AddedTurbulenceKind {
 }
 
 /// Rotor average of the wind speed a turbine sees.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum RotorAverageKind {
     /// DYNAMIKS' 7-point rule.
@@ -66,26 +65,47 @@ pub enum RotorAverageKind {
     Centre,
 }
 
+impl DeficitKind {
+    /// Every deficit model.
+    pub const ALL: &'static [Self] = &[Self::Ainslie];
+}
+
+impl DeflectionKind {
+    /// Every deflection model.
+    pub const ALL: &'static [Self] = &[Self::HillVortex, Self::Jimenez, Self::None];
+}
+
+impl SuperpositionKind {
+    /// Every superposition.
+    pub const ALL: &'static [Self] = &[Self::Linear, Self::Squared];
+}
+
+impl AddedTurbulenceKind {
+    /// Every added-turbulence model.
+    pub const ALL: &'static [Self] = &[Self::Madsen, Self::None];
+}
+
+impl RotorAverageKind {
+    /// Every rotor average.
+    pub const ALL: &'static [Self] = &[Self::SevenPoint, Self::Centre];
+}
+
 /// Which model of each kind a farm uses. The defaults are the paper's set-up; every field
-/// is a `sim run` flag (`--deficit`, `--deflection`, `--superposition`, `--added-turbulence`,
-/// `--rotor-average`) and a key of the trainer's `[env.wake]` table.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::Args)]
+/// is a key of the trainer's `[env.wake]` table and a `sim run` flag (`--deficit`,
+/// `--deflection`, `--superposition`, `--added-turbulence`, `--rotor-average`; the binary
+/// maps its own clap names onto these).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct WakeModels {
     /// Wake deficit model.
-    #[arg(long, value_enum, default_value_t)]
     pub deficit: DeficitKind,
     /// Wake deflection model.
-    #[arg(long, value_enum, default_value_t)]
     pub deflection: DeflectionKind,
     /// Superposition of wake deficits.
-    #[arg(long, value_enum, default_value_t)]
     pub superposition: SuperpositionKind,
     /// Wake-added turbulence.
-    #[arg(long, value_enum, default_value_t)]
     pub added_turbulence: AddedTurbulenceKind,
     /// Rotor average.
-    #[arg(long, value_enum, default_value_t)]
     pub rotor_average: RotorAverageKind,
 }
 

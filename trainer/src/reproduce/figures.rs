@@ -1,11 +1,11 @@
-//! The report's figures (`<out>/figures/`, plotters through `wakesteer_sim::plot`) and the
+//! The report's figures (`<out>/figures/`, plotters through `wakesteer_plot`) and the
 //! representatives' blobs (`<out>/policies/`): training curves, farm power and yaw of the
 //! representatives, static settings against learned policies, the evaluations' own DEL
 //! figures copied per Delta_max, and the Lagrange multiplier's trajectory per Delta_max.
 
 use super::results::{binned, eval_series, Report};
 use crate::error::{IoAt, Result};
-use wakesteer_sim::plot::{line_panels_png, scatter_png, LinePanel, NamedLine, ScatterPanel};
+use wakesteer_plot::{line_panels_png, scatter_png, LinePanel, NamedLine, ScatterPanel};
 
 /// Bins of the training figure.
 pub const BINS: usize = 60;

@@ -109,14 +109,14 @@ pub fn prepare_boxes(study: &Study, threads: usize) -> Result<()> {
         .map(|k| cfg.env.box_seed + k)
         .collect();
     seeds.push(study.eval_box_seed);
-    let pb = wakesteer_sim::progress::bar(seeds.len() as u64, "boxes");
+    let pb = wakesteer_plot::progress::bar(seeds.len() as u64, "boxes");
     let done = wakesteer_sim::parallel::map_in_order(&seeds, threads, |&s| {
         let r = train::pool_box(&cfg, s).map(|_| ());
         pb.inc(1);
         r
     });
     pb.finish_and_clear();
-    done.into_iter().collect()
+    Ok(done.into_iter().collect::<wakesteer_env::Result<()>>()?)
 }
 
 /// `<out>/study.lock`: one orchestrator per study folder at a time (a second one would start
@@ -175,7 +175,7 @@ pub fn run_all(out: &Path, exe: &Path, jobs: usize, threads: usize) -> Result<(u
         prepare_boxes(&study, threads)?;
     }
     let per_task = (threads / jobs.max(1)).max(1);
-    let pb = wakesteer_sim::progress::bar(pending.len() as u64, "study runs");
+    let pb = wakesteer_plot::progress::bar(pending.len() as u64, "study runs");
     let mut queue = pending.iter();
     let mut running: Vec<(String, std::process::Child)> = Vec::new();
     let mut failed: Vec<String> = Vec::new();

@@ -123,8 +123,10 @@ impl Study {
 
     /// The base config.
     pub fn base(&self) -> Result<Config> {
-        Config::from_toml(&self.base_config)
-            .map_err(|e| e.in_config_source(Path::new("study.toml base_config")))
+        Config::from_toml(&self.base_config).map_err(|e| {
+            e.in_config_source(Path::new("study.toml base_config"))
+                .into()
+        })
     }
 
     /// Every run, seed-major (a study stopped part-way has every Delta_max for its first

@@ -75,7 +75,7 @@ impl Episodes {
             cfg: cfg.clone(),
             env: e.clone(),
             boxes: vec![None; e.box_pool],
-            models: Arc::new(FarmModels::new(&farm_config(e), cfg.train.seed)),
+            models: Arc::new(FarmModels::new(&farm_config(e)?, cfg.train.seed)),
             surrogate: Arc::new(DelSurrogate::open(Path::new(&e.surrogate))?),
             loads: e.del_estimator == DelEstimator::Rainflow,
             developed: HashMap::new(),
@@ -110,7 +110,7 @@ impl Episodes {
             self.models.clone(),
             self.surrogate.clone(),
             self.loads,
-        );
+        )?;
         env.reset();
         self.developed.insert(k, env.clone());
         Ok(env)

@@ -20,7 +20,8 @@ use wakesteer_export::runtime::{ObservationWindows, YawDeadBand, OBS_DIM};
 use wakesteer_export::{paper_header, Provenance};
 use wakesteer_sim::loads::surrogate::DelSurrogate;
 use wakesteer_sim::loads::FarmLoads;
-use wakesteer_sim::{Farm, FarmConfig, FarmModels, TurbulenceBox};
+use wakesteer_sim::validate::InvalidInput;
+use wakesteer_sim::{Farm, FarmConfig, FarmModels, FarmSpec, TurbulenceBox};
 
 /// The blob header (controller settings and observation scaling) for an environment config.
 pub fn header_for(cfg: &EnvConfig, provenance: Provenance) -> BlobHeader {
@@ -51,25 +52,26 @@ pub fn setpoint_for(header: &BlobHeader, a: f32, current_deg: f64) -> f64 {
     header.yaw_target_deg(a, current_deg as f32) as f64
 }
 
-/// The farm config of the environment.
-pub fn farm_config(cfg: &EnvConfig) -> FarmConfig {
-    let mut f = FarmConfig::paper(cfg.spacing_d);
-    f.turbines_xy_m = match cfg.layout.as_str() {
-        "row" => FarmConfig::inline_row(cfg.n_turbines, cfg.spacing_d),
-        // Validated with the config (`Config::validate`); an unreadable file here falls back
-        // to the row so that the environment never panics.
-        spec => wakesteer_sim::layout::load("env.layout", spec)
-            .map(|fixed| wakesteer_sim::layout::to_wind_frame(&fixed, cfg.wd_deg))
-            .unwrap_or_else(|_| FarmConfig::inline_row(cfg.n_turbines, cfg.spacing_d)),
-    };
-    f.wd_deg = cfg.wd_deg;
-    f.wake = cfg.wake;
-    f.ws_ms = cfg.ws_ms;
-    f.ti = cfg.ti;
-    f.dt_s = cfg.sim_dt_s;
-    f.yaw_rate_deg_s = cfg.yaw_rate_deg_s;
-    f.yaw_limit_deg = cfg.yaw_limit_deg;
-    f
+/// The farm of an environment config: the one [`FarmSpec`] that the `sim run` flags and the
+/// Python keyword arguments also become.
+pub fn farm_spec(cfg: &EnvConfig) -> FarmSpec {
+    FarmSpec {
+        layout: cfg.layout.clone(),
+        n_turbines: cfg.n_turbines,
+        spacing_d: cfg.spacing_d,
+        wd_deg: cfg.wd_deg,
+        ws_ms: cfg.ws_ms,
+        ti: cfg.ti,
+        dt_s: cfg.sim_dt_s,
+        yaw_rate_deg_s: cfg.yaw_rate_deg_s,
+        yaw_limit_deg: cfg.yaw_limit_deg,
+        wake: cfg.wake,
+    }
+}
+
+/// The simulator's config of the environment's farm; an unreadable `env.layout` is an error.
+pub fn farm_config(cfg: &EnvConfig) -> Result<FarmConfig, InvalidInput> {
+    farm_spec(cfg).farm_config("env.layout")
 }
 
 /// DEL estimates of one estimator for both farms at one control step.
@@ -201,14 +203,14 @@ pub struct FarmEnv {
 
 impl FarmEnv {
     /// An environment on fresh farms (t = 0, no wakes yet) on `turb`; the rainflow loads are
-    /// simulated when the config's estimator is `rainflow`. Training and evaluation use
-    /// [`FarmEnv::developed`].
+    /// simulated when the config's estimator is `rainflow`; an unreadable `env.layout` is an
+    /// error. Training and evaluation use [`FarmEnv::developed`].
     pub fn new(
         cfg: &EnvConfig,
         turb: Arc<TurbulenceBox>,
         models: Arc<FarmModels>,
         surrogate: Arc<DelSurrogate>,
-    ) -> Self {
+    ) -> Result<Self, InvalidInput> {
         Self::with_loads(
             cfg,
             turb,
@@ -226,8 +228,8 @@ impl FarmEnv {
         models: Arc<FarmModels>,
         surrogate: Arc<DelSurrogate>,
         loads: bool,
-    ) -> Self {
-        let fc = farm_config(cfg);
+    ) -> Result<Self, InvalidInput> {
+        let fc = farm_config(cfg)?;
         let header = header_for(
             cfg,
             Provenance {
@@ -240,7 +242,7 @@ impl FarmEnv {
         );
         let n = cfg.n_turbines;
         let new_loads = || FarmLoads::new(n, fc.sensor_window_s, fc.dt_s);
-        FarmEnv {
+        Ok(FarmEnv {
             loads: loads.then(|| {
                 Box::new(LoadPair {
                     agent: new_loads(),
@@ -259,7 +261,7 @@ impl FarmEnv {
             spin_up_steps: 0,
             last_obs: vec![[0.0; OBS_DIM]; n],
             deadbands: vec![YawDeadBand::default(); n],
-        }
+        })
     }
 
     /// The developed-flow protocol (`docs/trainer.md`): both farms spun up at zero yaw until
@@ -272,8 +274,8 @@ impl FarmEnv {
         models: Arc<FarmModels>,
         surrogate: Arc<DelSurrogate>,
         loads: bool,
-    ) -> Self {
-        let mut env = Self::with_loads(cfg, turb, models, surrogate, loads);
+    ) -> Result<Self, InvalidInput> {
+        let mut env = Self::with_loads(cfg, turb, models, surrogate, loads)?;
         let mut rec = env.loads.as_ref().map(|l| l.agent.clone());
         env.spin_up_steps = env.agents.spin_up(|f, arrived| {
             if let (Some(r), true) = (rec.as_mut(), arrived) {
@@ -285,7 +287,7 @@ impl FarmEnv {
             l.baseline = r.clone();
             l.agent = r;
         }
-        env
+        Ok(env)
     }
 
     /// Flow steps (`sim_dt_s`) the developed-flow spin-up took.

@@ -20,8 +20,8 @@ use std::path::Path;
 use std::sync::Arc;
 use wakesteer_export::runtime::{Controller, Policy, ScadaSample, Status};
 use wakesteer_export::AlignedBytes;
+use wakesteer_plot::{histogram_png, line_panels_png, HistPanel, LinePanel};
 use wakesteer_sim::loads::surrogate::DelSurrogate;
-use wakesteer_sim::plot::{histogram_png, line_panels_png, HistPanel, LinePanel};
 use wakesteer_sim::{FarmModels, TurbulenceBox};
 
 pub mod activity;
@@ -161,10 +161,10 @@ pub fn check_unseen_box(cfg: &Config, box_seed: u64) -> Result<()> {
 pub fn evaluation_env(cfg: &Config, turb: Arc<TurbulenceBox>) -> Result<FarmEnv> {
     let e = &cfg.env;
     let surrogate = Arc::new(DelSurrogate::open(Path::new(&e.surrogate))?);
-    let models = Arc::new(FarmModels::new(&farm_config(e), 7));
+    let models = Arc::new(FarmModels::new(&farm_config(e)?, 7));
     let mut eval_cfg = e.clone();
     eval_cfg.warmup_steps = 1;
-    let mut env = FarmEnv::developed(&eval_cfg, turb, models, surrogate, true);
+    let mut env = FarmEnv::developed(&eval_cfg, turb, models, surrogate, true)?;
     env.reset();
     Ok(env)
 }
@@ -315,7 +315,7 @@ pub fn evaluate(
         kept.push((t, r.surrogate, rainflow));
     }
     ts.flush().at(&ts_path)?;
-    wakesteer_sim::plot::power_yaw_png(&out.join("eval.png"), &series)?;
+    wakesteer_plot::power_yaw_png(&out.join("eval.png"), &series)?;
     let analysis: Vec<&(f64, DelPair, DelPair)> =
         kept.iter().filter(|k| k.0 >= analysis_from_s).collect();
     let dm = e.delta_max.pct();

@@ -1,0 +1,169 @@
+//! `[sac]`, `[train]` and `[lagrangian]`: the trainer's sections of the run file (read by
+//! `wakesteer-trainer`; parsed and checked here with the rest of the file).
+
+use super::{is_default, is_one, is_zero};
+use serde::{Deserialize, Serialize};
+
+/// SAC hyper-parameters (CleanRL `sac_continuous_action` defaults).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SacConfig {
+    /// Hidden width of actor and critics.
+    pub hidden: i64,
+    /// Discount.
+    pub gamma: f64,
+    /// Target smoothing.
+    pub tau: f64,
+    /// Minibatch.
+    pub batch_size: usize,
+    /// Replay buffer capacity (transitions per agent).
+    pub buffer_size: usize,
+    /// Environment steps (summed over environments) before learning starts.
+    pub learning_starts: usize,
+    /// Actor learning rate.
+    pub policy_lr: f64,
+    /// Critic learning rate.
+    pub q_lr: f64,
+    /// Entropy-coefficient learning rate.
+    pub alpha_lr: f64,
+    /// Actor updated every this many critic updates (and then this many times).
+    pub policy_frequency: usize,
+    /// Target networks updated every this many critic updates.
+    pub target_network_frequency: usize,
+    /// Tune the entropy coefficient toward target -|A|.
+    pub autotune: bool,
+    /// Entropy coefficient when not tuned (CleanRL 0.2).
+    pub alpha: f64,
+    /// Start value of the tuned entropy coefficient (CleanRL: 1, i.e. log alpha = 0).
+    pub alpha_init: f64,
+}
+
+impl Default for SacConfig {
+    fn default() -> Self {
+        SacConfig {
+            hidden: 256,
+            gamma: 0.99,
+            tau: 0.005,
+            batch_size: 256,
+            buffer_size: 1_000_000,
+            learning_starts: 5000,
+            policy_lr: 3e-4,
+            q_lr: 1e-3,
+            alpha_lr: 1e-3,
+            policy_frequency: 2,
+            target_network_frequency: 1,
+            autotune: true,
+            alpha: 0.2,
+            alpha_init: 1.0,
+        }
+    }
+}
+
+/// Run length and bookkeeping.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TrainConfig {
+    /// Cumulative environment steps (summed over the parallel environments).
+    pub total_steps: usize,
+    /// Seed.
+    pub seed: u64,
+    /// Intra-op threads of libtorch (the batched updates' matrix products). A speed setting
+    /// only: 1 and 2 give the same bits (`trainer/tests/sac.rs`).
+    pub torch_threads: i32,
+    /// Worker threads for stepping the environments and for the agents' updates (one
+    /// learner per thread at a time). The result does not depend on it: environments are
+    /// independent, and each update's noise is drawn on the main thread first.
+    pub threads: usize,
+    /// Gradient steps (per agent) per vector-environment step, as in CleanRL's vectorised
+    /// loop: with 15 environments, one update per 15 environment steps by default.
+    pub updates_per_step: usize,
+    /// Write a checkpoint every this many episodes (reset intervals).
+    pub checkpoint_every_episodes: usize,
+    /// How the load limit enters learning: `"penalty"` (the paper's shaped reward) or
+    /// `"lagrangian"` (reward = power gain, a cost critic and a multiplier, `[lagrangian]`).
+    #[serde(skip_serializing_if = "is_default")]
+    pub constraint: ConstraintMethod,
+    /// Weight of the paper's penalty in the shaped reward (`"penalty"` only): 1 is the paper;
+    /// 0.01 puts the penalty (percent points) in the power reward's units (a fraction).
+    #[serde(skip_serializing_if = "is_one")]
+    pub penalty_scale: f64,
+    /// Yaw-activity term: each agent's reward loses this times its turbine's yaw travel in
+    /// the control interval, in units of the full rate step (`yaw_rate_deg_s x
+    /// control_interval_s`). 0: none (the paper).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub yaw_travel_cost: f64,
+}
+
+/// The constraint method (`[train] constraint`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ConstraintMethod {
+    /// The paper's shaped reward: r_power + penalty_scale x min(0, Delta_max - Delta), floored.
+    #[default]
+    Penalty,
+    /// SAC-Lagrangian: reward r_power, cost Delta / Delta_max, twin cost critics, one shared
+    /// PID multiplier (`lagrangian.rs`).
+    Lagrangian,
+}
+
+/// The Lagrangian method's multiplier (`[lagrangian]`; `lagrangian.rs` has the rule).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LagrangianConfig {
+    /// Target of the smoothed cost Delta / Delta_max: a margin below the limit (1) against
+    /// the estimator's noise and the spread between boxes.
+    pub cost_target: f64,
+    /// Proportional gain (per unit of cost error).
+    pub kp: f64,
+    /// Integral gain (per unit of cost error and vector step).
+    pub ki: f64,
+    /// Derivative gain (on rises of the smoothed cost only).
+    pub kd: f64,
+    /// Starting multiplier.
+    pub lambda_init: f64,
+    /// Upper clamp of the multiplier (and of its integral).
+    pub lambda_max: f64,
+    /// Exponential-average factor of the measured cost per vector step (0: no smoothing).
+    pub cost_ema: f64,
+    /// Environment steps before the multiplier starts to move (default: `sac.learning_starts`
+    /// when 0).
+    pub warmup_steps: usize,
+    /// Discount of the cost critics (0: `sac.gamma`). Delta is already a 10-minute window,
+    /// and a critic's estimate grows by about one step's cost per 1/tau updates through its
+    /// Polyak target, so with gamma 0.99 (horizon 100) the paper's 10,000 updates leave it at
+    /// a third of its value (`reports/pilots/lagrangian-d20`); 0.95 (horizon 20) converges
+    /// within the run.
+    pub cost_gamma: f64,
+}
+
+impl Default for LagrangianConfig {
+    fn default() -> Self {
+        LagrangianConfig {
+            cost_target: 0.85,
+            kp: 0.5,
+            ki: 0.005,
+            kd: 0.0,
+            lambda_init: 0.0,
+            lambda_max: 50.0,
+            cost_ema: 0.9,
+            warmup_steps: 0,
+            cost_gamma: 0.0,
+        }
+    }
+}
+
+impl Default for TrainConfig {
+    fn default() -> Self {
+        TrainConfig {
+            total_steps: 150_000,
+            seed: 1,
+            torch_threads: 2,
+            threads: 2,
+            updates_per_step: 1,
+            checkpoint_every_episodes: 1,
+            constraint: ConstraintMethod::Penalty,
+            penalty_scale: 1.0,
+            yaw_travel_cost: 0.0,
+        }
+    }
+}

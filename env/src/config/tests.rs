@@ -1,0 +1,133 @@
+//! The run file's schema: defaults, refused keys and values, saved configs.
+
+use super::*;
+
+#[test]
+fn defaults_are_the_paper_and_unknown_keys_are_rejected_by_name() {
+    let c = Config::from_toml("").unwrap();
+    assert_eq!(c.env.n_env, 15);
+    assert_eq!(c.env.yaw_rate_deg_s, 0.25);
+    assert_eq!(c.sac.batch_size, 256);
+    let c = Config::from_toml("[env]\ndelta_max = \"none\"\n[train]\ntotal_steps = 10").unwrap();
+    assert_eq!(c.env.delta_max.pct(), None);
+    assert_eq!(c.train.total_steps, 10);
+    let e = Config::from_toml("[env]\nyaw_rte_deg_s = 0.5")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("yaw_rte_deg_s"), "{e}");
+    let e = Config::from_toml("[sacc]\ngamma = 0.9")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("sacc"), "{e}");
+    assert!(Config::from_toml("[env]\ncontrol_interval_s = 2.5").is_err());
+    assert_eq!(DeltaMax::parse("10").unwrap().pct(), Some(10.0));
+    assert!(DeltaMax::parse("ten").is_err());
+    assert_eq!(c.env.del_estimator, DelEstimator::Surrogate);
+    let c = Config::from_toml("[env]\ndel_estimator = \"rainflow\"").unwrap();
+    assert_eq!(c.env.del_estimator, DelEstimator::Rainflow);
+    let e = Config::from_toml("[env]\ndel_estimator = \"hawc2\"")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("hawc2") || e.contains("del_estimator"), "{e}");
+}
+
+#[test]
+fn a_farm_wider_than_the_box_is_warned_about_and_grid9_is_not() {
+    assert!(Config::from_toml("").unwrap().warnings().is_empty());
+    let wide = Config::from_toml("[env]\nn_turbines = 9\nlayout = \"grid3x3\"").unwrap();
+    assert!(
+        wide.warnings()[0].contains("env.box_grid"),
+        "{:?}",
+        wide.warnings()
+    );
+    let grid9 = concat!(env!("CARGO_MANIFEST_DIR"), "/../configs/grid9.toml");
+    let (g, _) = Config::load(std::path::Path::new(grid9)).unwrap();
+    assert_eq!(g.env.n_turbines, 9);
+    assert!(g.warnings().is_empty(), "{:?}", g.warnings());
+}
+
+#[test]
+fn the_wake_model_is_chosen_in_env_wake_and_saved_with_the_run() {
+    use wakesteer_sim::wake::{DeflectionKind, SuperpositionKind};
+    let c = Config::from_toml("[env.wake]\ndeflection = \"jimenez\"\nsuperposition = \"squared\"")
+        .unwrap();
+    assert_eq!(c.env.wake.deflection, DeflectionKind::Jimenez);
+    let farm = crate::env::farm_config(&c.env).unwrap();
+    assert_eq!(farm.wake.superposition, SuperpositionKind::Squared);
+    // The saved config (what `trainer train` writes) names it and reads back the same.
+    let saved = toml::to_string(&c).unwrap();
+    assert!(saved.contains("[env.wake]") && saved.contains("deflection = \"jimenez\""));
+    assert_eq!(Config::from_toml(&saved).unwrap(), c);
+    let e = Config::from_toml("[env.wake]\ndeflection = \"magic\"")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("magic") || e.contains("deflection"), "{e}");
+    let e = Config::from_toml("[env.wake]\ndeflexion = \"jimenez\"")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("deflexion"), "{e}");
+    // A layout preset in the wind frame: row3 at 270 deg is the default row bit for bit.
+    let r = Config::from_toml("[env]\nlayout = \"row3\"\nwd_deg = 270.0").unwrap();
+    assert_eq!(
+        crate::env::farm_config(&r.env).unwrap().turbines_xy_m,
+        crate::env::farm_config(&Config::default().env)
+            .unwrap()
+            .turbines_xy_m
+    );
+    let turned = Config::from_toml("[env]\nlayout = \"row3\"\nwd_deg = 0.0").unwrap();
+    let f = crate::env::farm_config(&turned.env).unwrap();
+    assert_eq!(f.wd_deg, 0.0);
+    assert!(
+        f.turbines_xy_m.iter().all(|p| p.0 == 0.0),
+        "a west-east row across a north wind"
+    );
+    assert!(Config::from_toml("[env]\nwd_deg = 400")
+        .unwrap_err()
+        .to_string()
+        .contains("env.wd_deg"));
+    // The paper config spells out the defaults.
+    let paper = concat!(env!("CARGO_MANIFEST_DIR"), "/../configs/paper.toml");
+    let (p, _) = Config::load(std::path::Path::new(paper)).unwrap();
+    assert_eq!(p.env.wake, wakesteer_sim::WakeModels::default());
+}
+
+#[test]
+fn values_that_mean_nothing_are_refused_by_key() {
+    for (toml, key) in [
+        ("[env]\ndelta_max = nan", "env.delta_max"),
+        ("[env]\ndelta_max = -5.0", "env.delta_max"),
+        ("[env]\ndelta_max = inf", "env.delta_max"),
+        ("[env]\nreset_interval = 0", "env.reset_interval"),
+        ("[env]\ncontrol_interval_s = inf", "env.control_interval_s"),
+        ("[sac]\ngamma = 1.0", "sac.gamma"),
+        ("[sac]\ntau = 0.0", "sac.tau"),
+        ("[sac]\nq_lr = nan", "sac.q_lr"),
+        ("[sac]\nhidden = 0", "sac.hidden"),
+        ("[sac]\nalpha = -0.1", "sac.alpha"),
+        ("[sac]\npolicy_frequency = 0", "sac.policy_frequency"),
+        ("[train]\ntotal_steps = 0", "train.total_steps"),
+        ("[train]\nthreads = 0", "train.threads"),
+        ("[train]\ntorch_threads = 0", "train.torch_threads"),
+        ("[train]\nupdates_per_step = 0", "train.updates_per_step"),
+    ] {
+        let e = Config::from_toml(toml).expect_err(toml).to_string();
+        assert!(e.contains(key), "{toml}: {e}");
+    }
+    assert_eq!(
+        Config::from_toml("[env]\ndelta_max = 0.0")
+            .unwrap()
+            .env
+            .delta_max
+            .pct(),
+        Some(0.0)
+    );
+    for p in [
+        "paper.toml",
+        "quick.toml",
+        "grid9.toml",
+        "paper-lagrangian.toml",
+    ] {
+        let path = format!("{}/../configs/{p}", env!("CARGO_MANIFEST_DIR"));
+        Config::load(std::path::Path::new(&path)).unwrap();
+    }
+}

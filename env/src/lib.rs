@@ -7,7 +7,7 @@
 //! - [`config`]: the run file's schema (TOML): `[env]` drives this crate; `[sac]`, `[train]`
 //!   and `[lagrangian]` are the trainer's, parsed here so that every reader of a run file
 //!   (the trainer, the Python package) refuses the same typos and ranges.
-//! - [`env`]: [`FarmEnv`], the two farms (agents' and greedy) stepped per control interval.
+//! - [`env`](mod@env): [`FarmEnv`], the two farms (agents' and greedy) stepped per control interval.
 //! - [`actions`]: which actions and steps are valid.
 //! - [`reward`]: the paper's shaped reward from power and Delta.
 //! - [`episodes`]: the pool of turbulence boxes and which box an episode runs in.

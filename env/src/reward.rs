@@ -1,9 +1,13 @@
-//! The paper's shaped reward (SPEC section 4), one shared scalar for all agents.
+//! The paper's shaped reward, one shared scalar for all agents, per control step:
 //!
-//! `r_power = mean(P_agent) / mean(P_baseline) - 1`;
-//! `Delta = 100 (max_i DEL_agent,i / max_i DEL_baseline,i - 1)` in percent points (max-to-max
-//! across turbines over the 10-minute window); `r_penalty = Delta_max - Delta` if
-//! `Delta > Delta_max`, else 0; `r_total = max(r_power + r_penalty, -10)`.
+//! - power gain `r_power = P_agent / P_baseline - 1` (farm power over the interval, kW / kW:
+//!   a fraction);
+//! - DEL increase `Delta = 100 (max_i DEL_agent,i / max_i DEL_baseline,i - 1)`, percent
+//!   points: the max-to-max ratio of the turbines' 10-minute damage-equivalent loads (kNm);
+//! - penalty `r_penalty = Delta_max - Delta` (pp, <= 0) if `Delta > Delta_max`, else 0;
+//! - total `r_total = max(r_power + r_penalty, -10)` (the paper adds the fraction and the
+//!   percent points as they are; `[train] penalty_scale` in the trainer's learning signal
+//!   weighs them otherwise).
 
 /// The reward's parts for one control step.
 #[derive(Clone, Copy, Debug, PartialEq)]

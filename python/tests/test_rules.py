@@ -1,4 +1,4 @@
-"""Strict actions and episode rules (trainer/src/actions.rs, shared with the trainer), and
+"""Strict actions and episode rules (env/src/actions.rs, shared with the trainer), and
 config values that mean nothing: each bad input is an error that names what is wrong."""
 
 import math

@@ -8,8 +8,8 @@
 - ``wakesteer.export``: write a blob from NumPy weights; ``wakesteer.export_torch`` from
   PyTorch modules or state dicts.
 
-The environment is the trainer's (``trainer/src/env.rs``): the same config files, reward,
-episodes, bits and action rules (``trainer/src/actions.rs``; ``trainer rollout`` writes the
+The environment is `wakesteer-env`'s (``env/src/env.rs``, the trainer's own): the same config files, reward,
+episodes, bits and action rules (``env/src/actions.rs``; ``trainer rollout`` writes the
 reference the tests compare against).
 """
 

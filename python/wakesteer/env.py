@@ -24,7 +24,7 @@ def _config_path(config):
 def agent_action(name, value) -> float:
     """One agent's action as a float: ``value`` of shape (1,) or () (a number); anything
     else is a ``ValueError`` naming the agent. Finiteness and clamping are the Rust side's
-    (``trainer/src/actions.rs``)."""
+    (``env/src/actions.rs``)."""
     if value is None:
         raise ValueError(f"the action of {name} is None: expected a number or an array of shape (1,)")
     try:

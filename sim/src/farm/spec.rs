@@ -87,9 +87,10 @@ impl FarmSpec {
 }
 
 /// Lateral room a farm needs in a periodic box, m: its span across the wind and one rotor
-/// diameter on each side (the outer rotors' halves and half a diameter of wake meandering).
+/// diameter (half a rotor on each side). In a narrower box the outer rotors' discs overlap
+/// across the periodic boundary, so they sample copies of the same turbulence.
 pub fn box_width_needed_m(turbines_xy_m: &[(f64, f64)]) -> f64 {
-    layout::lateral_span_m(turbines_xy_m) + 2.0 * ROTOR_DIAMETER_M
+    layout::lateral_span_m(turbines_xy_m) + ROTOR_DIAMETER_M
 }
 
 /// The warning for a farm wider than its periodic box (`box_width_m`, m), `None` if it fits:
@@ -129,6 +130,8 @@ mod tests {
         assert!(box_width_warning(&row, 256.0).is_none());
         let wide = vec![(0.0, 0.0), (0.0, 300.0)];
         let w = box_width_warning(&wide, 256.0).unwrap();
-        assert!(w.contains("300 m") && w.contains("486 m"), "{w}");
+        assert!(w.contains("300 m") && w.contains("393 m"), "{w}");
+        // A row has no span: it fits any box wider than one rotor.
+        assert!(box_width_warning(&row, 128.0).is_none());
     }
 }

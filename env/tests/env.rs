@@ -4,13 +4,13 @@
 //! in lock-step on one box; with zero actions the two farms are identical.
 
 use std::sync::Arc;
+use wakesteer_env::config::{DelEstimator, EnvConfig};
+use wakesteer_env::env::{farm_config, header_for, EnvError, FarmEnv};
 use wakesteer_export::runtime::{Controller, Policy, ScadaSample};
 use wakesteer_export::{build_blob, synthetic, AlignedBytes, PolicySpec, Provenance};
 use wakesteer_sim::loads::surrogate::DelSurrogate;
 use wakesteer_sim::pool::BoxSpec;
 use wakesteer_sim::{Farm, FarmModels, TurbulenceBox};
-use wakesteer_trainer::config::{DelEstimator, EnvConfig};
-use wakesteer_trainer::env::{farm_config, header_for, EnvError, FarmEnv};
 
 fn parts() -> (
     EnvConfig,
@@ -148,7 +148,7 @@ fn developed_flow_keeps_the_wake_arrival_out_of_every_del_window() {
 fn rainflow_estimator_drives_the_reward() {
     let (mut cfg, turb, models, sur) = parts();
     cfg.del_estimator = DelEstimator::Rainflow;
-    cfg.delta_max = wakesteer_trainer::config::DeltaMax::Pct(0.0);
+    cfg.delta_max = wakesteer_env::config::DeltaMax::Pct(0.0);
     let mut env = FarmEnv::developed(&cfg, turb, models, sur, true).unwrap();
     env.reset();
     let mut last = None;
@@ -207,8 +207,8 @@ fn a_non_finite_del_estimate_is_an_error_not_a_zero_penalty() {
 /// agrees for symmetric ranges).
 #[test]
 fn environment_and_controller_share_the_action_mapping_for_an_asymmetric_range() {
+    use wakesteer_env::env::setpoint_for;
     use wakesteer_export::runtime::blob::ActionMode;
-    use wakesteer_trainer::env::setpoint_for;
     for mode in [ActionMode::Setpoint, ActionMode::YawChange] {
         let mut spec = synthetic::synthetic_policy(5, 1, &[8]);
         spec.header.yaw_min_deg = -10.0;

@@ -5,11 +5,11 @@
 //! training-pool box seed is refused.
 
 use std::sync::Arc;
+use wakesteer_env::config::Config;
+use wakesteer_env::env::header_for;
+use wakesteer_env::eval::{check_unseen_box, evaluate, yaw_activity, EvalSummary};
 use wakesteer_export::{build_blob, synthetic, PolicySpec, Provenance};
 use wakesteer_sim::pool::BoxSpec;
-use wakesteer_trainer::config::Config;
-use wakesteer_trainer::env::header_for;
-use wakesteer_trainer::eval::{check_unseen_box, evaluate, yaw_activity, EvalSummary};
 
 #[test]
 fn eval_reports_both_estimators_and_the_real_controller_status() {

@@ -21,7 +21,7 @@ use wakesteer_export::{paper_header, Provenance};
 use wakesteer_sim::loads::surrogate::DelSurrogate;
 use wakesteer_sim::loads::FarmLoads;
 use wakesteer_sim::validate::InvalidInput;
-use wakesteer_sim::{Farm, FarmConfig, FarmModels, FarmSpec, TurbulenceBox};
+use wakesteer_sim::{BoxGrid, Farm, FarmConfig, FarmModels, FarmSpec, TurbulenceBox};
 
 /// The blob header (controller settings and observation scaling) for an environment config.
 pub fn header_for(cfg: &EnvConfig, provenance: Provenance) -> BlobHeader {
@@ -66,6 +66,14 @@ pub fn farm_spec(cfg: &EnvConfig) -> FarmSpec {
         yaw_rate_deg_s: cfg.yaw_rate_deg_s,
         yaw_limit_deg: cfg.yaw_limit_deg,
         wake: cfg.wake,
+        box_grid: BoxGrid {
+            nx: cfg.box_grid[0],
+            ny: cfg.box_grid[1],
+            nz: cfg.box_grid[2],
+            dx: cfg.box_spacing_m[0],
+            dy: cfg.box_spacing_m[1],
+            dz: cfg.box_spacing_m[2],
+        },
     }
 }
 

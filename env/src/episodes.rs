@@ -12,28 +12,12 @@ use std::collections::HashMap;
 use std::path::Path;
 use std::sync::Arc;
 use wakesteer_sim::loads::surrogate::DelSurrogate;
-use wakesteer_sim::mann::MannParams;
 use wakesteer_sim::pool::{self, BoxSpec};
-use wakesteer_sim::{BoxGrid, FarmModels, TurbulenceBox};
+use wakesteer_sim::{FarmModels, TurbulenceBox};
 
-/// The box spec of a config.
+/// The box spec of a config: its farm spec's generated box ([`wakesteer_sim::FarmSpec::box_spec`]).
 pub fn box_spec(cfg: &Config) -> BoxSpec {
-    let e = &cfg.env;
-    let [nx, ny, nz] = e.box_grid;
-    let [dx, dy, dz] = e.box_spacing_m;
-    BoxSpec {
-        grid: BoxGrid {
-            nx,
-            ny,
-            nz,
-            dx,
-            dy,
-            dz,
-        },
-        mann: MannParams::default(),
-        ti: e.ti,
-        ws_ms: e.ws_ms,
-    }
+    crate::env::farm_spec(&cfg.env).box_spec()
 }
 
 /// Open (or generate and cache) box `seed` of the config's pool.

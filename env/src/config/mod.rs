@@ -64,10 +64,10 @@ impl Config {
     /// periodic box ([`wakesteer_sim::box_width_warning`], the one check), whose outer
     /// turbines then see copies of the same turbulence.
     pub fn warnings(&self) -> Vec<String> {
-        let width = self.env.box_grid[1] as f64 * self.env.box_spacing_m[1];
-        crate::env::farm_config(&self.env)
+        let spec = crate::env::farm_spec(&self.env);
+        spec.farm_config("env.layout")
             .ok()
-            .and_then(|fc| wakesteer_sim::box_width_warning(&fc.turbines_xy_m, width))
+            .and_then(|fc| wakesteer_sim::box_width_warning(&fc.turbines_xy_m, spec.box_grid.ly()))
             .map(|w| format!("{w} (env.box_grid, env.box_spacing_m)"))
             .into_iter()
             .collect()

@@ -1,12 +1,15 @@
 //! The farm as one set of choices, the same whoever makes it: the trainer's `[env]` table,
-//! the `sim run` flags and the Python package's keyword arguments all become a
-//! [`FarmSpec`], and [`FarmSpec::farm_config`] is the only code that turns one into the
-//! simulator's [`FarmConfig`]. A layout that cannot be read is an error, never a fallback;
+//! the `sim` flags and the Python package's keyword arguments all become a [`FarmSpec`];
+//! [`FarmSpec::farm_config`] is the only code that turns one into the simulator's
+//! [`FarmConfig`], and [`FarmSpec::box_spec`] the only one that names its generated box. A layout that cannot be read is an error, never a fallback;
 //! [`box_width_warning`] is the one check for a farm wider than its periodic box.
 
 use super::FarmConfig;
 use crate::layout;
+use crate::mann::MannParams;
+use crate::pool::BoxSpec;
 use crate::turbine::ROTOR_DIAMETER_M;
+use crate::turbulence_box::BoxGrid;
 use crate::validate::InvalidInput;
 use crate::wake::WakeModels;
 use serde::{Deserialize, Serialize};
@@ -40,6 +43,9 @@ pub struct FarmSpec {
     pub yaw_limit_deg: f64,
     /// The wake model's parts.
     pub wake: WakeModels,
+    /// Grid of the Mann box generated for the farm (cells, and spacing in m), when no box
+    /// file is given.
+    pub box_grid: BoxGrid,
 }
 
 impl FarmSpec {
@@ -58,6 +64,19 @@ impl FarmSpec {
             yaw_rate_deg_s: p.yaw_rate_deg_s,
             yaw_limit_deg: p.yaw_limit_deg,
             wake: p.wake,
+            box_grid: BoxGrid::paper(),
+        }
+    }
+
+    /// The Mann box generated for this farm: [`FarmSpec::box_grid`], the paper's Mann
+    /// parameters (L = 33.6 m, Gamma = 3.9), scaled to the farm's wind speed (m/s) and TI;
+    /// also the key of the box cache (`pool`).
+    pub fn box_spec(&self) -> BoxSpec {
+        BoxSpec {
+            grid: self.box_grid,
+            mann: MannParams::default(),
+            ti: self.ti,
+            ws_ms: self.ws_ms,
         }
     }
 

@@ -5,7 +5,7 @@ use anyhow::{anyhow, Context};
 use std::path::PathBuf;
 use wakesteer_sim::pool::{self, BoxSpec};
 use wakesteer_sim::validate;
-use wakesteer_sim::{BoxGrid, BoxMeta, TurbulenceBox};
+use wakesteer_sim::{BoxGrid, BoxMeta, FarmSpec, TurbulenceBox};
 
 /// Box grid and spacing (the paper's box by default).
 #[derive(clap::Args, Clone)]
@@ -28,6 +28,18 @@ impl GridArgs {
 }
 
 impl InflowArgs {
+    /// The box generated when no file is given: the farm spec's ([`FarmSpec::box_spec`]) of
+    /// `--grid`, `--spacing`, `--ws` and `--ti`, as for the trainer's `[env]`.
+    pub fn box_spec(&self) -> anyhow::Result<BoxSpec> {
+        Ok(FarmSpec {
+            box_grid: self.grid.box_grid()?,
+            ws_ms: self.ws,
+            ti: self.ti,
+            ..FarmSpec::paper()
+        }
+        .box_spec())
+    }
+
     /// Check `--ws` and `--ti` (the grid is checked where a box is made from it).
     pub fn check(&self) -> anyhow::Result<()> {
         validate::wind_speed("--ws", self.ws)?;
@@ -108,10 +120,7 @@ pub fn load_inflow(a: &InflowArgs) -> anyhow::Result<TurbulenceBox> {
         return TurbulenceBox::import_hawc2([&u, &v, &w], grid, meta)
             .with_context(|| format!("HAWC2 box in {}", dir.display()));
     }
-    let spec = BoxSpec {
-        grid: a.grid.box_grid()?,
-        ..BoxSpec::paper(a.ws, a.ti)
-    };
+    let spec = a.box_spec()?;
     let dir = a.cache.clone().unwrap_or_else(pool::default_cache_dir);
     let (b, made) = pool::get_or_generate(&dir, &spec, a.seed)?;
     if made {

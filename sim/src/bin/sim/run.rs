@@ -1,7 +1,7 @@
 //! `sim run`: one farm with given yaw offsets, one CSV row per step (and optional power/yaw
 //! and flow figures).
 
-use crate::inflow::{load_inflow, InflowArgs};
+use crate::inflow::{grid_from, load_inflow, InflowArgs};
 use crate::wake::WakeArgs;
 use anyhow::{anyhow, Context};
 use std::path::PathBuf;
@@ -94,6 +94,7 @@ impl RunArgs {
             ti: inflow.ti,
             dt_s: dt,
             wake: wake.models(),
+            box_grid: grid_from(&inflow.grid.grid, &inflow.grid.spacing)?,
             ..FarmSpec::paper()
         };
         let mut cfg = spec.farm_config("--layout")?;

@@ -8,9 +8,10 @@
 - ``wakesteer.export``: write a blob from NumPy weights; ``wakesteer.export_torch`` from
   PyTorch modules or state dicts.
 
-The environment is `wakesteer-env`'s (``env/src/env.rs``, the trainer's own): the same config files, reward,
-episodes, bits and action rules (``env/src/actions.rs``; ``trainer rollout`` writes the
-reference the tests compare against).
+The environment is the ``wakesteer-env`` crate's (``env/src/env.rs``), the one the trainer
+steps: the same config files, reward, episodes, bits and action rules
+(``env/src/actions.rs``; ``trainer rollout`` writes the reference the tests compare
+against).
 """
 
 from gymnasium.envs.registration import register as _register

@@ -144,7 +144,9 @@ pub fn run_farm(
 
 /// The farm's hub-height streamwise wind now, on a grid of `cell_m` cells covering the
 /// rotors with two diameters of margin upstream and to the sides and four downstream, as a
-/// PNG heat map with the rotors marked (wind frame: the wind blows toward +x).
+/// PNG heat map with the rotors marked (wind frame: the wind blows toward +x). Feature
+/// `figures` (default).
+#[cfg(feature = "figures")]
 pub fn flow_png(
     farm: &Farm,
     cell_m: f64,

@@ -3,7 +3,6 @@
 //! and the scatter figure (Delta in percent points, DEL in kNm).
 
 use super::*;
-use std::path::Path;
 
 impl CheckReport {
     /// Markdown tables, one per condition, with the summary lines the acceptance reads.
@@ -169,11 +168,12 @@ impl CheckReport {
     }
 }
 
+#[cfg(feature = "figures")]
 impl CheckReport {
     /// The scatter figure at `path`: run-mean max-to-max Delta from the surrogate against
     /// rainflow (pp, band +-4 pp), and per-turbine mean DEL (kNm, band +-10 %), one series
-    /// per condition.
-    pub fn scatter_png(&self, path: &Path) -> Result<(), wakesteer_plot::PlotError> {
+    /// per condition. Feature `figures` (default).
+    pub fn scatter_png(&self, path: &std::path::Path) -> Result<(), wakesteer_plot::PlotError> {
         use wakesteer_plot::{scatter_png, ScatterPanel};
         let label = |c: &CheckCondition| format!("{} m/s, TI {:.0} %", c.ws_ms, c.ti * 100.0);
         let deltas = self

@@ -23,6 +23,11 @@ pub mod turbulence_box;
 pub mod validate;
 pub mod wake;
 
+/// The figures and the progress bar, now the `wakesteer-plot` crate (the old paths
+/// `wakesteer_sim::plot` and `wakesteer_sim::progress`; feature `figures`).
+#[cfg(feature = "figures")]
+pub use wakesteer_plot::{self as plot, progress};
+
 pub use farm::{box_width_warning, Farm, FarmConfig, FarmModels, FarmSpec, TurbineState};
 pub use turbulence_box::{BoxGrid, BoxMeta, TurbulenceBox};
 pub use wake::WakeModels;

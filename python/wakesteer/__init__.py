@@ -11,9 +11,10 @@
   ZeroMQ interface (``python -m wakesteer.rosco``); ``wakesteer.rosco_sim`` runs ROSCO
   turbines in ROSCO's simple simulation as its clients (``docs/rosco.md``).
 
-The environment is the trainer's (``trainer/src/env.rs``): the same config files, reward,
-episodes, bits and action rules (``trainer/src/actions.rs``; ``trainer rollout`` writes the
-reference the tests compare against).
+The environment is the ``wakesteer-env`` crate's (``env/src/env.rs``), the one the trainer
+steps: the same config files, reward, episodes, bits and action rules
+(``env/src/actions.rs``; ``trainer rollout`` writes the reference the tests compare
+against).
 """
 
 from gymnasium.envs.registration import register as _register

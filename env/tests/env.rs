@@ -278,13 +278,7 @@ fn the_dead_band_moves_the_yaw_as_the_turbine_would() {
     let mut reference = [0.0f32; 3];
     let mut db = [YawDeadBand::default(); 3];
     // A slow swing with jitter: the targets wander +-1 deg around a level that steps.
-    let mut rng_state = 7u32;
-    let mut jitter = || {
-        rng_state = rng_state
-            .wrapping_mul(1_664_525)
-            .wrapping_add(1_013_904_223);
-        (rng_state >> 8) as f32 / (1u32 << 24) as f32 * 2.0 - 1.0
-    };
+    let mut jitter = lcg_jitter(7);
     let mut yaws: Vec<[f64; 3]> = Vec::new();
     for k in 0..60 {
         let level = if k < 30 { 0.3f32 } else { -0.2 };
@@ -331,13 +325,7 @@ fn the_dead_band_moves_the_yaw_as_the_turbine_would() {
     cfg.yaw_deadband_deg = 0.0;
     let mut env = FarmEnv::new(&cfg, turb, models, sur).unwrap();
     env.reset();
-    let mut rng_state = 7u32;
-    let mut jitter = || {
-        rng_state = rng_state
-            .wrapping_mul(1_664_525)
-            .wrapping_add(1_013_904_223);
-        (rng_state >> 8) as f32 / (1u32 << 24) as f32 * 2.0 - 1.0
-    };
+    let mut jitter = lcg_jitter(7);
     let mut free: Vec<[f64; 3]> = Vec::new();
     for k in 0..60 {
         let level = if k < 30 { 0.3f32 } else { -0.2 };
@@ -355,4 +343,14 @@ fn the_dead_band_moves_the_yaw_as_the_turbine_would() {
         "no chatter without the band: {}",
         reversals(&free, 0)
     );
+}
+
+/// A small deterministic jitter in [-1, 1) (an LCG from `seed`): the same target wander in
+/// every dead-band test, independent of any RNG crate.
+fn lcg_jitter(seed: u32) -> impl FnMut() -> f32 {
+    let mut state = seed;
+    move || {
+        state = state.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+        (state >> 8) as f32 / (1u32 << 24) as f32 * 2.0 - 1.0
+    }
 }

@@ -43,6 +43,13 @@ pub fn save(dir: &Path, l: &Learning) -> Result<()> {
     if let Some(j) = m.cost_ema {
         state.push_str(&format!("cost_ema = \"{:016x}\"\n", j.to_bits()));
     }
+    if let Some((best, step)) = l.probe.best {
+        state.push_str(&format!(
+            "[best_probe]\npower = \"{:016x}\"\ncost = \"{:016x}\"\nstep = {step}\n",
+            best.power.to_bits(),
+            best.cost.to_bits()
+        ));
+    }
     for (i, b) in l.buffers.iter().enumerate() {
         let buf = tmp.join(format!("buffer{i}.bin"));
         b.save(&buf).at(&buf)?;
@@ -110,6 +117,23 @@ pub fn load(dir: &Path, l: &mut Learning) -> Result<()> {
     l.multiplier.integral = need("integral")?;
     l.multiplier.prev_cost = need("prev_cost")?;
     l.multiplier.cost_ema = bits("cost_ema")?;
+    l.probe.best = match v.get("best_probe") {
+        None => None,
+        Some(b) => {
+            let hex = |k: &str| {
+                b.get(k)
+                    .and_then(|x| x.as_str())
+                    .and_then(|s| u64::from_str_radix(s, 16).ok())
+                    .map(f64::from_bits)
+                    .ok_or_else(|| malformed(&state, format!("bad best_probe.{k}")))
+            };
+            let score = crate::best_probe::ProbeScore {
+                power: hex("power")?,
+                cost: hex("cost")?,
+            };
+            Some((score, int(b, "step")? as usize))
+        }
+    };
     let saved = tch::Tensor::load_multi(dir.join("agents.ot"))?;
     l.agents.restore(&saved, counters)?;
     for (i, b) in l.buffers.iter_mut().enumerate() {

@@ -11,6 +11,7 @@ pub use wakesteer_env::{actions, config, env, episodes, eval, reward, static_yaw
 
 pub mod adam;
 pub mod bench;
+pub mod best_probe;
 pub mod checkpoint;
 pub mod error;
 pub mod gemm_rate;

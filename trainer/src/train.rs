@@ -8,8 +8,9 @@
 //! (`objective.rs`), the Lagrange multiplier takes the measured cost (`lagrangian.rs`), then
 //! every agent does `updates_per_step` SAC updates (`sac.rs`, all agents batched).
 
+use crate::best_probe::ProbeTracker;
 use crate::checkpoint;
-use crate::config::Config;
+use crate::config::{Config, PolicyExport};
 use crate::env::{header_for, FarmEnv, StepResult};
 use crate::error::{Error, IoAt, Result};
 use crate::lagrangian::Multiplier;
@@ -144,6 +145,8 @@ pub struct Learning {
     pub vector_step: usize,
     /// The Lagrange multiplier (stays 0 for the penalty method).
     pub multiplier: Multiplier,
+    /// The probes' scores per episode and the best feasible one (`best_probe.rs`).
+    pub probe: ProbeTracker,
 }
 
 /// Act: one action per environment and agent (`[env][agent]`), uniform random before
@@ -174,6 +177,14 @@ fn act(cfg: &Config, l: &mut Learning, obs: &[Vec<[f32; OBS_DIM]>]) -> Vec<Vec<f
         }
     }
     actions
+}
+
+/// Environment steps before the multiplier moves (and before episodes are scored).
+fn multiplier_warmup(cfg: &Config) -> usize {
+    match cfg.lagrangian.warmup_steps {
+        0 => cfg.sac.learning_starts,
+        w => w,
+    }
 }
 
 /// Environments acting deterministically for the multiplier (0 without the Lagrangian cost).
@@ -241,6 +252,12 @@ fn store(
         }
         obs[k] = r.obs.clone();
     }
+    let ri = cfg.env.reset_interval.max(1);
+    if l.vector_step % ri >= ri / 2 {
+        for (r, sig) in results.iter().zip(&signals).take(probe_envs(cfg)) {
+            l.probe.observe(r.reward.r_power, sig.cost as f64);
+        }
+    }
     l.global_step += results.len();
     l.vector_step += 1;
     if objective::uses_cost(cfg) {
@@ -251,10 +268,7 @@ fn store(
             p => &signals[..p.min(signals.len())],
         };
         let pooled = measured.iter().map(|s| s.cost as f64).sum::<f64>() / measured.len() as f64;
-        let warmup = match cfg.lagrangian.warmup_steps {
-            0 => cfg.sac.learning_starts,
-            w => w,
-        };
+        let warmup = multiplier_warmup(cfg);
         l.multiplier
             .observe(&cfg.lagrangian, pooled, l.global_step >= warmup);
     }
@@ -371,6 +385,7 @@ pub fn train_steps(
         global_step: 0,
         vector_step: 0,
         multiplier: Multiplier::new(&cfg.lagrangian),
+        probe: ProbeTracker::default(),
     };
     let ckpt = out.join("checkpoint");
     let mut resumed_from = None;
@@ -450,6 +465,13 @@ pub fn train_steps(
         pb.inc(1);
         // All environments reach the reset interval together: checkpoint, then new episodes.
         if results[0].truncated {
+            let active = l.global_step >= multiplier_warmup(cfg);
+            if probe_envs(cfg) > 0
+                && l.probe
+                    .end_episode(cfg.lagrangian.cost_target, active, l.global_step)
+            {
+                write_policy(cfg, &l.agents, l.global_step, &out.join("best_policy.bin"))?;
+            }
             let episode = l.vector_step / e.reset_interval.max(1);
             if episode.is_multiple_of(cfg.train.checkpoint_every_episodes.max(1)) {
                 metrics.flush().at(&metrics_path)?;
@@ -472,7 +494,14 @@ pub fn train_steps(
     pb.finish_and_clear();
     metrics.flush().at(&metrics_path)?;
     let policy = out.join("policy.bin");
-    write_policy(cfg, &l.agents, l.global_step, &policy)?;
+    let best = out.join("best_policy.bin");
+    if cfg.lagrangian.export == PolicyExport::BestProbe && l.probe.best.is_some() && best.exists() {
+        // The best feasible episode's policy is the run's; the last snapshot is kept beside.
+        write_policy(cfg, &l.agents, l.global_step, &out.join("last_policy.bin"))?;
+        std::fs::copy(&best, &policy).at(&policy)?;
+    } else {
+        write_policy(cfg, &l.agents, l.global_step, &policy)?;
+    }
     // Training curves; a missing font only costs the picture, never the run.
     if let Err(e) = plot_metrics(&metrics_path, &out.join("training.png")) {
         eprintln!("warning: no training.png: {e}");

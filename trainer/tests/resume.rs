@@ -31,6 +31,25 @@ fn a_lagrangian_run_resumes_bit_for_bit_and_logs_lambda() {
     let _ = std::fs::remove_dir_all(dir.parent().unwrap());
 }
 
+/// `lagrangian.export = "best_probe"`: the run exports the best feasible episode's policy
+/// (kept in `best_policy.bin`, the last snapshot in `last_policy.bin`), and the best score
+/// survives the kill (the resumed run exports the same bytes).
+#[test]
+fn the_best_feasible_probe_episode_is_exported_and_resumed() {
+    let _g = TORCH_RNG.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = resumes_bit_for_bit("best-probe", |cache| {
+        let mut c = tiny_lagrangian(cache);
+        c.lagrangian.export = wakesteer_trainer::config::PolicyExport::BestProbe;
+        // The tiny farm's Delta stays near 0: every scored episode is feasible.
+        c.lagrangian.cost_target = 10.0;
+        c
+    });
+    let best = std::fs::read(dir.join("best_policy.bin")).unwrap();
+    assert_eq!(std::fs::read(dir.join("policy.bin")).unwrap(), best);
+    assert!(dir.join("last_policy.bin").exists());
+    let _ = std::fs::remove_dir_all(dir.parent().unwrap());
+}
+
 fn resumes_bit_for_bit(
     name: &str,
     make: fn(&std::path::Path) -> wakesteer_trainer::config::Config,

@@ -141,6 +141,24 @@ pub struct LagrangianConfig {
     /// yaws less on average than the exported policy does (`reports/pilots/README.md`).
     #[serde(skip_serializing_if = "is_zero_usize")]
     pub probe_envs: usize,
+    /// Which policy the run exports as `policy.bin`: `"last"` (the snapshot at the last
+    /// step, the default) or `"best_probe"` (the policy at the end of the episode whose
+    /// probes gained the most power with their mean cost within `cost_target`; needs
+    /// `probe_envs > 0`; the last snapshot goes to `last_policy.bin`). See
+    /// `trainer/src/best_probe.rs`.
+    #[serde(skip_serializing_if = "is_default")]
+    pub export: PolicyExport,
+}
+
+/// Which policy a Lagrangian run exports (`[lagrangian] export`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PolicyExport {
+    /// The snapshot at the last step.
+    #[default]
+    Last,
+    /// The best feasible episode's policy by the deterministic probes.
+    BestProbe,
 }
 
 impl Default for LagrangianConfig {
@@ -156,6 +174,7 @@ impl Default for LagrangianConfig {
             warmup_steps: 0,
             cost_gamma: 0.0,
             probe_envs: 0,
+            export: PolicyExport::Last,
         }
     }
 }

@@ -9,7 +9,7 @@ mod learning;
 mod tests;
 
 pub use env::{ActionMode, DelEstimator, DeltaMax, DeltaMaxName, EnvConfig};
-pub use learning::{ConstraintMethod, LagrangianConfig, SacConfig, TrainConfig};
+pub use learning::{ConstraintMethod, LagrangianConfig, PolicyExport, SacConfig, TrainConfig};
 
 use crate::error::{Error, IoAt, Result};
 use serde::{Deserialize, Serialize};
@@ -164,6 +164,11 @@ impl Config {
                 "config: lagrangian.cost_gamma = {}: expected [0, 1) (0: sac.gamma)",
                 l.cost_gamma
             )));
+        }
+        if l.export == PolicyExport::BestProbe && l.probe_envs == 0 {
+            return Err(Error::Config(
+                "config: lagrangian.export = \"best_probe\" needs lagrangian.probe_envs > 0 (the probes score the episodes)".into(),
+            ));
         }
         if l.probe_envs >= e.n_env.max(1) {
             return Err(Error::Config(format!(

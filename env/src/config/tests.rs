@@ -113,6 +113,7 @@ fn values_that_mean_nothing_are_refused_by_key() {
             "[env]\nn_env = 4\n[lagrangian]\nprobe_envs = 4",
             "lagrangian.probe_envs",
         ),
+        ("[lagrangian]\nexport = \"best_probe\"", "lagrangian.export"),
     ] {
         let e = Config::from_toml(toml).expect_err(toml).to_string();
         assert!(e.contains(key), "{toml}: {e}");

@@ -9,7 +9,7 @@
 //! `lagrangian.export = "best_probe"` each episode's probes are scored over its second half
 //! (after the developed-flow transient of the episode start), and the policy at the end of
 //! the episode with the highest probe power gain whose probe cost stayed within
-//! `cost_target` is kept (`best_policy.bin`) and exported as `policy.bin`; the last snapshot
+//! `export_cost_max` (1: within Delta_max) is kept (`best_policy.bin`) and exported as `policy.bin`; the last snapshot
 //! goes to `last_policy.bin`. Model selection on training boxes only: the study's
 //! evaluation box stays unseen.
 
@@ -43,9 +43,9 @@ impl ProbeTracker {
     }
 
     /// Close the episode that ended at `step`: true if its probes were feasible (mean cost
-    /// <= `cost_target`) and gained more than every earlier feasible episode, which then
+    /// <= `cost_max`) and gained more than every earlier feasible episode, which then
     /// becomes the best. `active` false (before the multiplier's warm-up ends) only resets.
-    pub fn end_episode(&mut self, cost_target: f64, active: bool, step: usize) -> bool {
+    pub fn end_episode(&mut self, cost_max: f64, active: bool, step: usize) -> bool {
         let n = self.samples;
         let score = ProbeScore {
             power: self.power_sum / n.max(1) as f64,
@@ -54,7 +54,7 @@ impl ProbeTracker {
         self.power_sum = 0.0;
         self.cost_sum = 0.0;
         self.samples = 0;
-        if !active || n == 0 || score.cost > cost_target {
+        if !active || n == 0 || score.cost > cost_max {
             return false;
         }
         let better = self.best.is_none_or(|(b, _)| score.power > b.power);

@@ -468,7 +468,7 @@ pub fn train_steps(
             let active = l.global_step >= multiplier_warmup(cfg);
             if probe_envs(cfg) > 0
                 && l.probe
-                    .end_episode(cfg.lagrangian.cost_target, active, l.global_step)
+                    .end_episode(cfg.lagrangian.export_cost_max, active, l.global_step)
             {
                 write_policy(cfg, &l.agents, l.global_step, &out.join("best_policy.bin"))?;
             }

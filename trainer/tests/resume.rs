@@ -41,7 +41,7 @@ fn the_best_feasible_probe_episode_is_exported_and_resumed() {
         let mut c = tiny_lagrangian(cache);
         c.lagrangian.export = wakesteer_trainer::config::PolicyExport::BestProbe;
         // The tiny farm's Delta stays near 0: every scored episode is feasible.
-        c.lagrangian.cost_target = 10.0;
+        c.lagrangian.export_cost_max = 10.0;
         c
     });
     let best = std::fs::read(dir.join("best_policy.bin")).unwrap();

@@ -143,11 +143,17 @@ pub struct LagrangianConfig {
     pub probe_envs: usize,
     /// Which policy the run exports as `policy.bin`: `"last"` (the snapshot at the last
     /// step, the default) or `"best_probe"` (the policy at the end of the episode whose
-    /// probes gained the most power with their mean cost within `cost_target`; needs
+    /// probes gained the most power with their mean cost at most `export_cost_max`; needs
     /// `probe_envs > 0`; the last snapshot goes to `last_policy.bin`). See
     /// `trainer/src/best_probe.rs`.
     #[serde(skip_serializing_if = "is_default")]
     pub export: PolicyExport,
+    /// With `export = "best_probe"`: an episode is feasible when its probes' mean cost is at
+    /// most this (1: within Delta_max by the training estimator). Not `cost_target`: the
+    /// multiplier's margin keeps the learner's cost below the limit, and a pilot that selected
+    /// by it found no steering episode feasible (`reports/pilots/README.md`).
+    #[serde(skip_serializing_if = "is_one")]
+    pub export_cost_max: f64,
 }
 
 /// Which policy a Lagrangian run exports (`[lagrangian] export`).
@@ -175,6 +181,7 @@ impl Default for LagrangianConfig {
             cost_gamma: 0.0,
             probe_envs: 0,
             export: PolicyExport::Last,
+            export_cost_max: 1.0,
         }
     }
 }

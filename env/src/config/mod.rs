@@ -165,6 +165,12 @@ impl Config {
                 l.cost_gamma
             )));
         }
+        if !(l.export_cost_max > 0.0 && l.export_cost_max.is_finite()) {
+            return Err(Error::Config(format!(
+                "config: lagrangian.export_cost_max = {}: expected a finite value > 0 (1: within Delta_max)",
+                l.export_cost_max
+            )));
+        }
         if l.export == PolicyExport::BestProbe && l.probe_envs == 0 {
             return Err(Error::Config(
                 "config: lagrangian.export = \"best_probe\" needs lagrangian.probe_envs > 0 (the probes score the episodes)".into(),

@@ -74,6 +74,7 @@ fn library_errors_say_what_kind_of_failure_they_are() {
         global_step: 0,
         vector_step: 0,
         multiplier: wakesteer_trainer::lagrangian::Multiplier::new(&cfg.lagrangian),
+        probe: Default::default(),
     };
     match wakesteer_trainer::checkpoint::load(&dir, &mut learning) {
         Err(Error::Malformed { path, reason }) => {

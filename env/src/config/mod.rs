@@ -9,7 +9,7 @@ mod learning;
 mod tests;
 
 pub use env::{ActionMode, DelEstimator, DeltaMax, DeltaMaxName, EnvConfig};
-pub use learning::{ConstraintMethod, LagrangianConfig, SacConfig, TrainConfig};
+pub use learning::{ConstraintMethod, LagrangianConfig, PolicyExport, SacConfig, TrainConfig};
 
 use crate::error::{Error, IoAt, Result};
 use serde::{Deserialize, Serialize};
@@ -164,6 +164,17 @@ impl Config {
                 "config: lagrangian.cost_gamma = {}: expected [0, 1) (0: sac.gamma)",
                 l.cost_gamma
             )));
+        }
+        if !(l.export_cost_max > 0.0 && l.export_cost_max.is_finite()) {
+            return Err(Error::Config(format!(
+                "config: lagrangian.export_cost_max = {}: expected a finite value > 0 (1: within Delta_max)",
+                l.export_cost_max
+            )));
+        }
+        if l.export == PolicyExport::BestProbe && l.probe_envs == 0 {
+            return Err(Error::Config(
+                "config: lagrangian.export = \"best_probe\" needs lagrangian.probe_envs > 0 (the probes score the episodes)".into(),
+            ));
         }
         if l.probe_envs >= e.n_env.max(1) {
             return Err(Error::Config(format!(

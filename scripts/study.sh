@@ -23,7 +23,7 @@ if [ -f "$out/bin/PID" ] && kill -0 "$(cat "$out/bin/PID")" 2>/dev/null; then
 fi
 if [ ! -x "$out/bin/trainer" ]; then
     [ -x target/release/trainer ] || { echo "build first: cargo build --release --bin trainer" >&2; exit 1; }
-    if ! git diff --quiet HEAD -- trainer sim export runtime-nostd Cargo.lock; then
+    if ! git diff --quiet HEAD -- trainer env sim export runtime-nostd plot Cargo.lock; then
         echo "the working tree has uncommitted source changes: commit them so the study's binary has a commit" >&2
         exit 1
     fi

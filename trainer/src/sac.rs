@@ -264,6 +264,28 @@ impl Agents {
         })
     }
 
+    /// Warm start: every agent's deterministic action becomes `action[i]` (in (-1, 1)) for
+    /// any observation, by zeroing the mean column of its actor's output layer and setting
+    /// that column's bias to atanh(action). The log-std column and the trunk keep their
+    /// initialisation, so exploration and learning start as usual, from that setting
+    /// instead of from about 0 (`train.warm_start_yaw_deg`, `docs/trainer.md`).
+    pub fn warm_start(&mut self, action: &[f64]) -> Result<()> {
+        if action.len() as i64 != self.n || action.iter().any(|a| !(a.abs() < 1.0)) {
+            return Err(Error::Config(format!(
+                "warm start: expected {} actions in (-1, 1), got {action:?}",
+                self.n
+            )));
+        }
+        let head = self.actors.net.layers.last().expect("the actor has layers");
+        let mean: Vec<f32> = action.iter().map(|a| a.atanh() as f32).collect();
+        let mean = Tensor::from_slice(&mean).view([self.n, 1]);
+        tch::no_grad(|| {
+            let _ = head.w.narrow(2, 0, 1).zero_();
+            head.b.narrow(2, 0, 1).view([self.n, 1]).copy_(&mean);
+        });
+        Ok(())
+    }
+
     /// The cost critics' discount (default: the reward's `gamma`).
     pub fn set_cost_gamma(&mut self, gamma: f64) {
         self.cost_gamma = gamma;

@@ -376,6 +376,16 @@ pub fn train_steps(
     if cfg.lagrangian.cost_gamma > 0.0 {
         agents.set_cost_gamma(cfg.lagrangian.cost_gamma);
     }
+    if !cfg.train.warm_start_yaw_deg.is_empty() {
+        // Setpoint actions map [-1, 1] onto +-yaw_limit_deg (BlobHeader::yaw_target_deg).
+        let actions: Vec<f64> = cfg
+            .train
+            .warm_start_yaw_deg
+            .iter()
+            .map(|y| y / cfg.env.yaw_limit_deg)
+            .collect();
+        agents.warm_start(&actions)?;
+    }
     let mut l = Learning {
         agents,
         buffers: (0..n_agents)

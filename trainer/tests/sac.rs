@@ -266,3 +266,23 @@ fn libtorch_threads_do_not_change_the_update() {
     let differ = one.iter().zip(&two).filter(|(a, b)| a != b).count();
     assert_eq!(differ, 0, "{differ} of {} weights differ", one.len());
 }
+
+#[test]
+fn a_warm_start_makes_every_deterministic_action_the_given_setting() {
+    let _g = TORCH_RNG.lock().unwrap_or_else(|e| e.into_inner());
+    tch::manual_seed(3);
+    let mut sac = Agents::new(&small_cfg(), 3, 6, true).unwrap();
+    let target = [0.2333, -0.7, 0.0];
+    sac.warm_start(&target).unwrap();
+    let obs = Tensor::randn([3, 17, 6], (tch::Kind::Float, tch::Device::Cpu)) * 5.0;
+    let (_, means) = sac.act_and_mean(&obs);
+    for (i, per_env) in means.chunks(17).enumerate() {
+        for m in per_env {
+            assert!((*m as f64 - target[i]).abs() < 1e-6, "agent {i}: {m}");
+        }
+    }
+    // Settings that no tanh-squashed action reaches, or one per agent missing: refused.
+    assert!(sac.warm_start(&[0.1, 1.0, 0.0]).is_err());
+    assert!(sac.warm_start(&[0.1, f64::NAN, 0.0]).is_err());
+    assert!(sac.warm_start(&[0.1, 0.2]).is_err());
+}

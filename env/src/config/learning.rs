@@ -92,6 +92,11 @@ pub struct TrainConfig {
     /// control_interval_s`). 0: none (the paper).
     #[serde(skip_serializing_if = "is_zero")]
     pub yaw_travel_cost: f64,
+    /// Warm start (setpoint actions only): the actors start out commanding these yaw
+    /// offsets, deg, one per turbine, for any observation (e.g. the best static setting
+    /// under the load limit, `trainer static-yaw`); empty: the usual start near 0.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub warm_start_yaw_deg: Vec<f64>,
 }
 
 /// The constraint method (`[train] constraint`).
@@ -198,6 +203,7 @@ impl Default for TrainConfig {
             constraint: ConstraintMethod::Penalty,
             penalty_scale: 1.0,
             yaw_travel_cost: 0.0,
+            warm_start_yaw_deg: Vec::new(),
         }
     }
 }

@@ -144,6 +144,30 @@ impl Config {
         finite_nonneg("env.yaw_deadband_deg", e.yaw_deadband_deg)?;
         finite_nonneg("train.penalty_scale", t.penalty_scale)?;
         finite_nonneg("train.yaw_travel_cost", t.yaw_travel_cost)?;
+        if !t.warm_start_yaw_deg.is_empty() {
+            if e.action_mode != ActionMode::Setpoint {
+                return Err(Error::Config(
+                    "config: train.warm_start_yaw_deg needs env.action_mode = \"setpoint\"".into(),
+                ));
+            }
+            if t.warm_start_yaw_deg.len() != e.n_turbines {
+                return Err(Error::Config(format!(
+                    "config: train.warm_start_yaw_deg has {} values for {} turbines",
+                    t.warm_start_yaw_deg.len(),
+                    e.n_turbines
+                )));
+            }
+            if let Some(y) = t
+                .warm_start_yaw_deg
+                .iter()
+                .find(|y| !(y.abs() < e.yaw_limit_deg))
+            {
+                return Err(Error::Config(format!(
+                    "config: train.warm_start_yaw_deg = {y}: expected inside +-env.yaw_limit_deg = {}",
+                    e.yaw_limit_deg
+                )));
+            }
+        }
         for (k, v) in [
             ("lagrangian.kp", l.kp),
             ("lagrangian.ki", l.ki),

@@ -114,6 +114,22 @@ fn values_that_mean_nothing_are_refused_by_key() {
             "lagrangian.probe_envs",
         ),
         ("[lagrangian]\nexport = \"best_probe\"", "lagrangian.export"),
+        (
+            "[train]\nwarm_start_yaw_deg = [7.0, -21.0]",
+            "train.warm_start_yaw_deg",
+        ),
+        (
+            "[train]\nwarm_start_yaw_deg = [7.0, -30.0, 0.0]",
+            "train.warm_start_yaw_deg",
+        ),
+        (
+            "[train]\nwarm_start_yaw_deg = [7.0, nan, 0.0]",
+            "train.warm_start_yaw_deg",
+        ),
+        (
+            "[env]\naction_mode = \"yaw_change\"\n[train]\nwarm_start_yaw_deg = [7.0, -21.0, 0.0]",
+            "train.warm_start_yaw_deg",
+        ),
     ] {
         let e = Config::from_toml(toml).expect_err(toml).to_string();
         assert!(e.contains(key), "{toml}: {e}");

@@ -112,6 +112,7 @@ pub fn update_secs(
         costs: cost_critics.then(|| Tensor::rand([n, b, 1], opts)),
         next_obs: Tensor::rand([n, b, d], opts),
         dones: Tensor::zeros([n, b, 1], opts),
+        critic_obs: None,
     };
     for _ in 0..updates.clamp(2, 20) {
         agents.update(&batch, 0.5);

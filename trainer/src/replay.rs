@@ -5,7 +5,7 @@ use crate::error::{malformed, IoAt, Result};
 use tch::Tensor;
 
 /// Every agent's minibatch, stacked: obs `[N, B, 6]`, actions, rewards, costs `[N, B, 1]`,
-/// next obs, dones.
+/// next obs, dones; with the cost input, the critics' observations `[N, B, 7]`.
 pub struct Batch {
     /// Observations.
     pub obs: Tensor,
@@ -19,6 +19,29 @@ pub struct Batch {
     pub next_obs: Tensor,
     /// 1 for terminal transitions (never for truncations).
     pub dones: Tensor,
+    /// The critics' observations when they read the cost (`lagrangian.critic_sees_cost`):
+    /// the observation and the measured cost at the step's start, and the next observation
+    /// and the step's cost. `None`: the critics read `obs` and `next_obs`.
+    pub critic_obs: Option<(Tensor, Tensor)>,
+}
+
+/// One transition of one agent.
+pub struct Transition<'a> {
+    /// Observation at the step's start.
+    pub obs: &'a [f32],
+    /// Action taken.
+    pub action: f32,
+    /// Reward.
+    pub reward: f32,
+    /// Constraint cost measured at the step's start (the previous step's cost; 0 at an
+    /// episode's start), 0 when unused.
+    pub cost_before: f32,
+    /// Constraint cost of the step, 0 when unused.
+    pub cost: f32,
+    /// Observation after the step.
+    pub next_obs: &'a [f32],
+    /// Terminal (never for truncations).
+    pub done: bool,
 }
 
 /// Per-agent replay buffer (ring), sampled with a seeded RNG.
@@ -33,6 +56,7 @@ pub struct ReplayBuffer {
     rewards: Vec<f32>,
     costs: Vec<f32>,
     dones: Vec<f32>,
+    costs_before: Vec<f32>,
 }
 
 impl ReplayBuffer {
@@ -49,6 +73,7 @@ impl ReplayBuffer {
             rewards: vec![0.0; cap],
             costs: vec![0.0; cap],
             dones: vec![0.0; cap],
+            costs_before: vec![0.0; cap],
         }
     }
 
@@ -62,32 +87,25 @@ impl ReplayBuffer {
         self.len == 0
     }
 
-    /// Add one transition (`cost`: the constraint cost of the step, 0 when unused).
-    pub fn push(
-        &mut self,
-        obs: &[f32],
-        action: f32,
-        reward: f32,
-        cost: f32,
-        next_obs: &[f32],
-        done: bool,
-    ) {
+    /// Add one transition.
+    pub fn push(&mut self, t: Transition) {
         let d = self.obs_dim;
         let h = self.head;
-        self.obs[h * d..(h + 1) * d].copy_from_slice(&obs[..d]);
-        self.next_obs[h * d..(h + 1) * d].copy_from_slice(&next_obs[..d]);
-        self.actions[h] = action;
-        self.rewards[h] = reward;
-        self.costs[h] = cost;
-        self.dones[h] = if done { 1.0 } else { 0.0 };
+        self.obs[h * d..(h + 1) * d].copy_from_slice(&t.obs[..d]);
+        self.next_obs[h * d..(h + 1) * d].copy_from_slice(&t.next_obs[..d]);
+        self.actions[h] = t.action;
+        self.rewards[h] = t.reward;
+        self.costs[h] = t.cost;
+        self.dones[h] = if t.done { 1.0 } else { 0.0 };
+        self.costs_before[h] = t.cost_before;
         self.head = (self.head + 1) % self.cap;
         self.len = (self.len + 1).min(self.cap);
     }
 
     /// Write the buffer (capacity, length, head, then the arrays obs, next obs, actions,
-    /// rewards, costs, dones as f32 LE) to `path`.
+    /// rewards, costs, dones, costs before the step as f32 LE) to `path`.
     pub fn save(&self, path: &std::path::Path) -> std::io::Result<()> {
-        let mut out = Vec::with_capacity(24 + 4 * (self.len * (2 * self.obs_dim + 4)));
+        let mut out = Vec::with_capacity(24 + 4 * (self.len * (2 * self.obs_dim + 5)));
         for v in [self.cap as u64, self.len as u64, self.head as u64] {
             out.extend_from_slice(&v.to_le_bytes());
         }
@@ -100,6 +118,7 @@ impl ReplayBuffer {
             &self.rewards[..n],
             &self.costs[..n],
             &self.dones[..n],
+            &self.costs_before[..n],
         ] {
             for v in arr {
                 out.extend_from_slice(&v.to_le_bytes());
@@ -108,7 +127,8 @@ impl ReplayBuffer {
         std::fs::write(path, out)
     }
 
-    /// Read what [`ReplayBuffer::save`] wrote (the capacity must match).
+    /// Read what [`ReplayBuffer::save`] wrote (the capacity must match). A file without the
+    /// costs-before column (written before it existed) reads with those costs 0.
     pub fn load(&mut self, path: &std::path::Path) -> Result<()> {
         let b = std::fs::read(path).at(path)?;
         let u = |i: usize| {
@@ -121,7 +141,8 @@ impl ReplayBuffer {
             u(2).ok_or_else(|| malformed(path, "short buffer file"))?,
         );
         let d = self.obs_dim;
-        if cap != self.cap || len > cap || b.len() != 24 + 4 * len * (2 * d + 4) {
+        let columns = |extra: usize| 24 + 4 * len * (2 * d + extra);
+        if cap != self.cap || len > cap || (b.len() != columns(5) && b.len() != columns(4)) {
             return Err(malformed(
                 path,
                 "replay buffer file does not match the config",
@@ -137,6 +158,7 @@ impl ReplayBuffer {
             &mut self.rewards[..len],
             &mut self.costs[..len],
             &mut self.dones[..len],
+            &mut self.costs_before[..len],
         ] {
             for v in arr.iter_mut() {
                 *v = vals.next().unwrap_or(0.0);
@@ -157,11 +179,13 @@ impl ReplayBuffer {
 
 /// One uniform minibatch of `n` transitions per agent (agent `i` from `buffers[i]`, its
 /// indices drawn from `rng` in agent order), stacked into `[N, n, .]` tensors with one copy
-/// per array; `with_costs` adds the costs.
+/// per array; `with_costs` adds the costs, `critic_sees_cost` (with them) the critics'
+/// observations with the cost appended. The draws do not depend on either flag.
 pub fn sample_stacked(
     buffers: &[ReplayBuffer],
     n: usize,
     with_costs: bool,
+    critic_sees_cost: bool,
     rng: &mut impl rand::Rng,
 ) -> Batch {
     let agents = buffers.len();
@@ -184,5 +208,90 @@ pub fn sample_stacked(
         costs: with_costs.then(|| stack(&|b| &b.costs, 1)),
         next_obs: stack(&|b| &b.next_obs, d),
         dones: stack(&|b| &b.dones, 1),
+        critic_obs: (with_costs && critic_sees_cost).then(|| {
+            let with_cost = |obs: &dyn Fn(&ReplayBuffer) -> &[f32],
+                             cost: &dyn Fn(&ReplayBuffer) -> &[f32]| {
+                let mut v = Vec::with_capacity(agents * n * (d + 1));
+                for (b, idx) in buffers.iter().zip(&idx) {
+                    for &i in idx {
+                        v.extend_from_slice(&obs(b)[i * d..(i + 1) * d]);
+                        v.push(cost(b)[i]);
+                    }
+                }
+                Tensor::from_slice(&v).view([agents as i64, n as i64, d as i64 + 1])
+            };
+            (
+                with_cost(&|b| &b.obs, &|b| &b.costs_before),
+                with_cost(&|b| &b.next_obs, &|b| &b.costs),
+            )
+        }),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+
+    fn filled() -> ReplayBuffer {
+        let mut b = ReplayBuffer::new(8, 2);
+        for k in 0..3 {
+            let x = k as f32;
+            b.push(Transition {
+                obs: &[x, -x],
+                action: 0.1 * x,
+                reward: 1.0 + x,
+                cost_before: 0.5 * x,
+                cost: 0.5 * (x + 1.0),
+                next_obs: &[x + 1.0, -x - 1.0],
+                done: false,
+            });
+        }
+        b
+    }
+
+    #[test]
+    fn the_critics_observation_appends_the_cost_before_and_after_the_step() {
+        let b = filled();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+        let batch = sample_stacked(std::slice::from_ref(&b), 5, true, true, &mut rng);
+        let (o, next) = batch.critic_obs.expect("asked for");
+        assert_eq!(o.size(), vec![1, 5, 3]);
+        for j in 0..5 {
+            let x = o.double_value(&[0, j, 0]);
+            assert_eq!(o.double_value(&[0, j, 2]), 0.5 * x);
+            assert_eq!(next.double_value(&[0, j, 0]), x + 1.0);
+            assert_eq!(next.double_value(&[0, j, 2]), 0.5 * (x + 1.0));
+        }
+        // The same draws with and without it.
+        let mut rng2 = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+        let plain = sample_stacked(std::slice::from_ref(&b), 5, true, false, &mut rng2);
+        assert!(plain.critic_obs.is_none());
+        assert!(plain.obs.equal(&batch.obs));
+    }
+
+    #[test]
+    fn a_buffer_file_without_the_costs_before_still_loads() {
+        let b = filled();
+        let dir = std::env::temp_dir().join(format!("wakesteer-replay-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let (new, old) = (dir.join("new.bin"), dir.join("old.bin"));
+        b.save(&new).unwrap();
+        let bytes = std::fs::read(&new).unwrap();
+        // The layout before the column existed: the same file less its last array.
+        std::fs::write(&old, &bytes[..bytes.len() - 4 * b.len()]).unwrap();
+        let (mut a, mut c) = (ReplayBuffer::new(8, 2), ReplayBuffer::new(8, 2));
+        a.load(&new).unwrap();
+        c.load(&old).unwrap();
+        assert_eq!(a.costs_before[..3], [0.0, 0.5, 1.0]);
+        assert_eq!(c.costs_before[..3], [0.0; 3]);
+        assert_eq!(
+            (a.obs.clone(), a.costs.clone()),
+            (c.obs.clone(), c.costs.clone())
+        );
+        // Anything else is refused.
+        std::fs::write(&old, &bytes[..bytes.len() - 2]).unwrap();
+        assert!(c.load(&old).is_err());
+        let _ = std::fs::remove_dir_all(&dir);
     }
 }

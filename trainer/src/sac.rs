@@ -190,7 +190,9 @@ pub struct Counters {
 pub struct Agents {
     cfg: SacConfig,
     n: i64,
-    obs_dim: i64,
+    /// Inputs of a critic besides the action: the observation, and the cost with
+    /// `lagrangian.critic_sees_cost`.
+    critic_obs_dim: i64,
     /// Q networks per agent: 2 (twin reward critics) or 4 (and a twin cost critic).
     critics_per_agent: i64,
     /// The actors.
@@ -213,6 +215,18 @@ impl Agents {
     /// [`Agents::set_cost_gamma`] says otherwise. Initialised from torch's global generator
     /// (seed it first).
     pub fn new(cfg: &SacConfig, n: usize, obs_dim: i64, cost_critics: bool) -> Result<Self> {
+        Self::with_critic_inputs(cfg, n, obs_dim, obs_dim, cost_critics)
+    }
+
+    /// [`Agents::new`] with critics that read `critic_obs_dim` values besides the action (the
+    /// observation and what is appended to it: [`Batch::critic_obs`]).
+    pub fn with_critic_inputs(
+        cfg: &SacConfig,
+        n: usize,
+        obs_dim: i64,
+        critic_obs_dim: i64,
+        cost_critics: bool,
+    ) -> Result<Self> {
         if n == 0 {
             return Err(Error::Config("I-SAC needs at least one agent".into()));
         }
@@ -222,8 +236,8 @@ impl Agents {
         let actors = Actors {
             net: GroupMlp::new(n, &[obs_dim, h, h, 2]),
         };
-        let critics = GroupMlp::new(n * k, &[obs_dim + ACTION_DIM, h, h, 1]);
-        let mut critics_target = GroupMlp::new(n * k, &[obs_dim + ACTION_DIM, h, h, 1]);
+        let critics = GroupMlp::new(n * k, &[critic_obs_dim + ACTION_DIM, h, h, 1]);
+        let mut critics_target = GroupMlp::new(n * k, &[critic_obs_dim + ACTION_DIM, h, h, 1]);
         critics_target.copy_from(&critics);
         for l in &critics_target.layers {
             let _ = l.w.set_requires_grad(false);
@@ -249,7 +263,7 @@ impl Agents {
         Ok(Agents {
             cfg: cfg.clone(),
             n,
-            obs_dim,
+            critic_obs_dim,
             critics_per_agent: k,
             actors,
             critics,
@@ -270,7 +284,8 @@ impl Agents {
     /// initialisation, so exploration and learning start as usual, from that setting
     /// instead of from about 0 (`train.warm_start_yaw_deg`, `docs/trainer.md`).
     pub fn warm_start(&mut self, action: &[f64]) -> Result<()> {
-        if action.len() as i64 != self.n || action.iter().any(|a| !(a.abs() < 1.0)) {
+        if action.len() as i64 != self.n || action.iter().any(|a| !a.is_finite() || a.abs() >= 1.0)
+        {
             return Err(Error::Config(format!(
                 "warm start: expected {} actions in (-1, 1), got {action:?}",
                 self.n
@@ -323,8 +338,8 @@ impl Agents {
         let b = obs.size()[1];
         let x = Tensor::cat(&[obs, act], 2)
             .unsqueeze(1)
-            .expand([n, k, b, self.obs_dim + ACTION_DIM], false)
-            .reshape([n * k, b, self.obs_dim + ACTION_DIM]);
+            .expand([n, k, b, self.critic_obs_dim + ACTION_DIM], false)
+            .reshape([n * k, b, self.critic_obs_dim + ACTION_DIM]);
         net.run(&x, frozen).view([n, k, b, 1])
     }
 
@@ -356,6 +371,11 @@ impl Agents {
         let (n, batch) = (self.n, b.obs.size()[1]);
         let gamma = self.cfg.gamma;
         let alpha = self.log_alpha.exp().detach();
+        // What the critics read: the observations, or those with the cost appended.
+        let (critic_obs, critic_next_obs) = match &b.critic_obs {
+            Some((o, next)) => (o, next),
+            None => (&b.obs, &b.next_obs),
+        };
 
         // Critic targets. Reward: r + gamma (1 - done) (min of the twin targets - alpha log pi);
         // cost: c + gamma (1 - done) max of the twin cost targets (pessimistic, no entropy).
@@ -363,7 +383,7 @@ impl Agents {
             let (next_a, next_logp, _) = self
                 .actors
                 .sample_with(&b.next_obs, &standard_normal(n, batch));
-            let qt = self.q_all(&self.critics_target, &b.next_obs, &next_a, false);
+            let qt = self.q_all(&self.critics_target, critic_next_obs, &next_a, false);
             let soft_q = qt.select(1, 0).minimum(&qt.select(1, 1)) - &alpha * next_logp;
             let reward_y: Tensor = &b.rewards + (1.0 - &b.dones) * gamma * soft_q;
             let mut ys = vec![reward_y.shallow_clone(), reward_y];
@@ -375,7 +395,7 @@ impl Agents {
             }
             Tensor::stack(&ys, 1)
         });
-        let q = self.q_all(&self.critics, &b.obs, &b.actions, false);
+        let q = self.q_all(&self.critics, critic_obs, &b.actions, false);
         // Per agent and critic: MSE over the minibatch; summed over critics and agents (each
         // agent's gradient is its own, as if it were updated alone).
         let mse = (&q - &target)
@@ -399,7 +419,7 @@ impl Agents {
         if self.updates % every == 0 {
             for _ in 0..every {
                 let (pi, logp, _) = self.actors.sample_with(&b.obs, &standard_normal(n, batch));
-                let q_pi = self.q_all(&self.critics, &b.obs, &pi, true);
+                let q_pi = self.q_all(&self.critics, critic_obs, &pi, true);
                 let q_reward = q_pi.select(1, 0).minimum(&q_pi.select(1, 1));
                 let alpha = self.log_alpha.exp().detach();
                 // Penalty method: alpha log pi - Q_r. Lagrangian (SAC-Lag):

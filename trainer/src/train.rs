@@ -15,7 +15,7 @@ use crate::env::{header_for, FarmEnv, StepResult};
 use crate::error::{Error, IoAt, Result};
 use crate::lagrangian::Multiplier;
 use crate::objective::{self, Signal};
-use crate::replay::sample_stacked;
+use crate::replay::{sample_stacked, Transition};
 use crate::sac::{Agents, Losses, ReplayBuffer};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -187,6 +187,11 @@ fn multiplier_warmup(cfg: &Config) -> usize {
     }
 }
 
+/// Whether the critics read the measured cost (only where there are cost critics).
+fn critic_sees_cost(cfg: &Config) -> bool {
+    objective::uses_cost(cfg) && cfg.lagrangian.critic_sees_cost
+}
+
 /// Environments acting deterministically for the multiplier (0 without the Lagrangian cost).
 fn probe_envs(cfg: &Config) -> usize {
     if objective::uses_cost(cfg) {
@@ -231,26 +236,31 @@ fn step_envs(
 
 /// Store: every agent's transition of every environment, with the method's reward and
 /// cost; the multiplier takes the step's pooled cost. Returns the signals.
+/// `cost_before[k]`: environment k's cost at the step's start (its previous step's), which
+/// becomes this step's.
 fn store(
     cfg: &Config,
     l: &mut Learning,
     obs: &mut [Vec<[f32; OBS_DIM]>],
+    cost_before: &mut [f32],
     actions: &[Vec<f32>],
     results: &[StepResult],
 ) -> Vec<Signal> {
     let signals: Vec<Signal> = results.iter().map(|r| objective::signal(cfg, r)).collect();
     for (k, (r, sig)) in results.iter().zip(&signals).enumerate() {
         for (i, buf) in l.buffers.iter_mut().enumerate() {
-            buf.push(
-                &obs[k][i],
-                actions[k][i],
-                sig.rewards[i],
-                sig.cost,
-                &r.obs[i],
-                false,
-            );
+            buf.push(Transition {
+                obs: &obs[k][i],
+                action: actions[k][i],
+                reward: sig.rewards[i],
+                cost_before: cost_before[k],
+                cost: sig.cost,
+                next_obs: &r.obs[i],
+                done: false,
+            });
         }
         obs[k] = r.obs.clone();
+        cost_before[k] = sig.cost;
     }
     let ri = cfg.env.reset_interval.max(1);
     if l.vector_step % ri >= ri / 2 {
@@ -286,7 +296,13 @@ fn update(cfg: &Config, l: &mut Learning, losses: &mut Losses) -> (f64, f64) {
     let with_costs = l.agents.has_cost_critics();
     for _ in 0..cfg.train.updates_per_step {
         let t = Instant::now();
-        let batch = sample_stacked(&l.buffers, cfg.sac.batch_size, with_costs, &mut l.rng);
+        let batch = sample_stacked(
+            &l.buffers,
+            cfg.sac.batch_size,
+            with_costs,
+            cfg.lagrangian.critic_sees_cost,
+            &mut l.rng,
+        );
         sampling += t.elapsed().as_secs_f64();
         let t = Instant::now();
         *losses = l.agents.update(&batch, l.multiplier.lambda);
@@ -367,10 +383,13 @@ pub fn train_steps(
         Ok((envs, obs))
     };
 
-    let mut agents = Agents::new(
+    // With `critic_sees_cost` the critics read the measured cost after the observation.
+    let critic_obs_dim = OBS_DIM + usize::from(critic_sees_cost(cfg));
+    let mut agents = Agents::with_critic_inputs(
         &cfg.sac,
         n_agents,
         OBS_DIM as i64,
+        critic_obs_dim as i64,
         objective::uses_cost(cfg),
     )?;
     if cfg.lagrangian.cost_gamma > 0.0 {
@@ -434,6 +453,9 @@ pub fn train_steps(
             .at(&metrics_path)?,
     );
     let (mut envs, mut obs) = rebuild(&mut l.rng)?;
+    // Each environment's measured cost at the step's start: 0 at an episode's start (the
+    // developed flow has no yaw in its DEL window yet).
+    let mut cost_before = vec![0f32; obs.len()];
 
     let vector_steps = total_steps.div_ceil(e.n_env);
     let mut learning_clock: Option<(Instant, usize, usize)> = None;
@@ -456,7 +478,7 @@ pub fn train_steps(
         let stepping = t.elapsed().as_secs_f64();
 
         let t = Instant::now();
-        store(cfg, &mut l, &mut obs, &actions, &results);
+        store(cfg, &mut l, &mut obs, &mut cost_before, &actions, &results);
         let storing = t.elapsed().as_secs_f64();
         if l.global_step >= cfg.sac.learning_starts && learning_clock.is_none() {
             learning_clock = Some((Instant::now(), l.global_step, l.vector_step));
@@ -488,6 +510,7 @@ pub fn train_steps(
                 checkpoint::save(&ckpt, &l)?;
             }
             (envs, obs) = rebuild(&mut l.rng)?;
+            cost_before.fill(0.0);
         }
         if learning {
             phase.acting += acting;

@@ -50,6 +50,28 @@ fn the_best_feasible_probe_episode_is_exported_and_resumed() {
     let _ = std::fs::remove_dir_all(dir.parent().unwrap());
 }
 
+/// `lagrangian.critic_sees_cost`: the critics read the measured cost too (one more input
+/// column, the buffers' costs before each step): it trains, resumes bit for bit, and
+/// changes what is learnt (the policy differs from the same run without it).
+#[test]
+fn critics_that_see_the_cost_train_and_resume_bit_for_bit() {
+    let _g = TORCH_RNG.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = resumes_bit_for_bit("critic-cost", |cache| {
+        let mut c = tiny_lagrangian(cache);
+        c.lagrangian.critic_sees_cost = true;
+        c
+    });
+    let plain = dir.parent().unwrap().join("plain");
+    let cfg = tiny_lagrangian(&dir.parent().unwrap().join("boxes"));
+    train_steps(&cfg, "tiny", &plain, 30, false).unwrap();
+    assert_ne!(
+        std::fs::read(dir.join("policy.bin")).unwrap(),
+        std::fs::read(plain.join("policy.bin")).unwrap(),
+        "the cost input must reach the critics"
+    );
+    let _ = std::fs::remove_dir_all(dir.parent().unwrap());
+}
+
 fn resumes_bit_for_bit(
     name: &str,
     make: fn(&std::path::Path) -> wakesteer_trainer::config::Config,

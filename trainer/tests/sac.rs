@@ -8,7 +8,7 @@ use tch::Tensor;
 use wakesteer_export::runtime::Policy;
 use wakesteer_export::{build_blob, paper_header, ActorSpec, AlignedBytes, PolicySpec, Provenance};
 use wakesteer_trainer::config::SacConfig;
-use wakesteer_trainer::replay::sample_stacked;
+use wakesteer_trainer::replay::{sample_stacked, Transition};
 use wakesteer_trainer::sac::{Agents, ReplayBuffer};
 
 /// libtorch's generator is global: tests that seed it must not run at the same time.
@@ -49,11 +49,19 @@ fn run(seed: u64, updates: usize, agents: usize, cost_critics: bool) -> (Vec<f64
         let nx: f32 = rng.gen_range(-1.0..1.0);
         for (i, (b, &a)) in bufs.iter_mut().zip(&acts).enumerate() {
             let r = -(a - gain(i) * x).powi(2);
-            b.push(&obs, a, r, a * a, &[nx, 0.0, 0.0, 0.0, 0.0, 0.0], false);
+            b.push(Transition {
+                obs: &obs,
+                action: a,
+                reward: r,
+                cost_before: 0.0,
+                cost: a * a,
+                next_obs: &[nx, 0.0, 0.0, 0.0, 0.0, 0.0],
+                done: false,
+            });
         }
         x = nx;
         if step >= 200 {
-            let b = sample_stacked(&bufs, 64, cost_critics, &mut rng);
+            let b = sample_stacked(&bufs, 64, cost_critics, false, &mut rng);
             losses.push(sac.update(&b, 1.0).q_loss);
         }
     }
@@ -252,6 +260,7 @@ fn libtorch_threads_do_not_change_the_update() {
             costs: Some(Tensor::rand([3, 256, 1], o)),
             next_obs: Tensor::rand([3, 256, 6], o),
             dones: Tensor::zeros([3, 256, 1], o),
+            critic_obs: None,
         };
         for _ in 0..6 {
             a.update(&b, 0.3);

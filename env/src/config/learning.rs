@@ -159,6 +159,13 @@ pub struct LagrangianConfig {
     /// by it found no steering episode feasible (`reports/pilots/README.md`).
     #[serde(skip_serializing_if = "is_one")]
     pub export_cost_max: f64,
+    /// The critics (reward and cost) also read the measured cost Delta / Delta_max at the
+    /// step's start, next to the agent's observation (the actor, and so the blob, does not):
+    /// Delta is a 10-minute sliding-window quantity the six observations do not determine,
+    /// so without it the cost critic has to guess the window's state from 5-minute means.
+    /// A privileged-critic input, like the budget in safety-augmented RL (Saute RL).
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub critic_sees_cost: bool,
 }
 
 /// Which policy a Lagrangian run exports (`[lagrangian] export`).
@@ -187,6 +194,7 @@ impl Default for LagrangianConfig {
             probe_envs: 0,
             export: PolicyExport::Last,
             export_cost_max: 1.0,
+            critic_sees_cost: false,
         }
     }
 }

@@ -160,7 +160,7 @@ impl Config {
             if let Some(y) = t
                 .warm_start_yaw_deg
                 .iter()
-                .find(|y| !(y.abs() < e.yaw_limit_deg))
+                .find(|y| !y.is_finite() || y.abs() >= e.yaw_limit_deg)
             {
                 return Err(Error::Config(format!(
                     "config: train.warm_start_yaw_deg = {y}: expected inside +-env.yaw_limit_deg = {}",

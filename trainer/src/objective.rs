@@ -4,14 +4,15 @@
 //! - `constraint = "penalty"` (the paper): reward `max(r_power + s r_penalty, -10)` with
 //!   `s = penalty_scale` (1 is the paper's shaped reward bit for bit: `r_total`); no cost.
 //! - `constraint = "lagrangian"`: reward `r_power` (a fraction); cost `Delta / Delta_max`
-//!   (dimensionless, the same max-to-max Delta in percent points over the limit), which the
-//!   cost critics and the multiplier read (`lagrangian.rs`). Unconstrained: cost 0.
+//!   (dimensionless, the same max-to-max Delta in percent points over the limit), or with
+//!   `lagrangian.cost = "delta_excess"` only its part above `excess_from x Delta_max`,
+//!   which the cost critics and the multiplier read (`lagrangian.rs`). Unconstrained: cost 0.
 //!
 //! Either way, `yaw_travel_cost > 0` subtracts `yaw_travel_cost x travel_i / full_step` from
 //! agent i's reward, `travel_i` its turbine's yaw travel over the interval and `full_step`
 //! the rate limit's step (`yaw_rate_deg_s x control_interval_s`): the yaw-activity term.
 
-use crate::config::{Config, ConstraintMethod};
+use crate::config::{Config, ConstraintMethod, CostKind};
 use crate::env::StepResult;
 use crate::reward::REWARD_FLOOR;
 
@@ -42,11 +43,16 @@ pub fn signal(cfg: &Config, r: &StepResult) -> Signal {
             (total, 0.0)
         }
         ConstraintMethod::Lagrangian => {
-            let cost = cfg
-                .env
-                .delta_max
-                .pct()
-                .map_or(0.0, |dm| r.reward.delta_pct / dm.max(1e-9));
+            let l = &cfg.lagrangian;
+            let cost = cfg.env.delta_max.pct().map_or(0.0, |dm| {
+                let dm = dm.max(1e-9);
+                match l.cost {
+                    CostKind::DeltaRatio => r.reward.delta_pct / dm,
+                    CostKind::DeltaExcess => {
+                        (r.reward.delta_pct - l.excess_from * dm).max(0.0) / dm
+                    }
+                }
+            });
             (r.reward.r_power, cost)
         }
     };
@@ -107,6 +113,16 @@ mod tests {
         let s = signal(&cfg, &r);
         assert!((s.rewards[0] - 0.05).abs() < 1e-6);
         assert!((s.cost - 1.5).abs() < 1e-6, "Delta 30 / Delta_max 20");
+        // The excess: only Delta above 0.9 x 20 = 18 pp costs, (30 - 18) / 20 = 0.6; and
+        // a Delta within it costs nothing.
+        cfg.lagrangian.cost = CostKind::DeltaExcess;
+        assert!((signal(&cfg, &r).cost - 0.6).abs() < 1e-6);
+        assert_eq!(
+            signal(&cfg, &step(1150.0, vec![0.0, 0.0])).cost,
+            0.0,
+            "Delta 15"
+        );
+        cfg.lagrangian.cost = CostKind::DeltaRatio;
         // The yaw term: a full rate step costs yaw_travel_cost, per turbine.
         cfg.train.yaw_travel_cost = 0.01;
         let s = signal(&cfg, &r);

@@ -166,6 +166,34 @@ pub struct LagrangianConfig {
     /// A privileged-critic input, like the budget in safety-augmented RL (Saute RL).
     #[serde(skip_serializing_if = "std::ops::Not::not")]
     pub critic_sees_cost: bool,
+    /// The per-step cost: `"delta_ratio"` (Delta / Delta_max, the default) or
+    /// `"delta_excess"` (max(0, Delta - excess_from x Delta_max) / Delta_max: only the part
+    /// of Delta above a threshold costs). Why the excess: on the paper's case the best
+    /// static settings under 10 and 20 pp lie far below the concave hull of power gain
+    /// against Delta (0 at yaw 0, +42.8 % at 30.3 pp), so no multiplier on a cost linear in
+    /// Delta makes them optimal; the learner time-shares holding and full steering instead
+    /// (`reports/pilots/README.md`). Every setting within the threshold costs 0 with the
+    /// excess, so the best of them is what a large enough multiplier selects.
+    #[serde(skip_serializing_if = "is_default")]
+    pub cost: CostKind,
+    /// With `cost = "delta_excess"`: the fraction of Delta_max above which Delta costs.
+    #[serde(skip_serializing_if = "is_point_nine")]
+    pub excess_from: f64,
+}
+
+/// The Lagrangian method's per-step cost (`[lagrangian] cost`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CostKind {
+    /// Delta / Delta_max.
+    #[default]
+    DeltaRatio,
+    /// max(0, Delta - excess_from x Delta_max) / Delta_max.
+    DeltaExcess,
+}
+
+fn is_point_nine(v: &f64) -> bool {
+    *v == 0.9
 }
 
 /// Which policy a Lagrangian run exports (`[lagrangian] export`).
@@ -195,6 +223,8 @@ impl Default for LagrangianConfig {
             export: PolicyExport::Last,
             export_cost_max: 1.0,
             critic_sees_cost: false,
+            cost: CostKind::DeltaRatio,
+            excess_from: 0.9,
         }
     }
 }

@@ -9,7 +9,9 @@ mod learning;
 mod tests;
 
 pub use env::{ActionMode, DelEstimator, DeltaMax, DeltaMaxName, EnvConfig};
-pub use learning::{ConstraintMethod, LagrangianConfig, PolicyExport, SacConfig, TrainConfig};
+pub use learning::{
+    ConstraintMethod, CostKind, LagrangianConfig, PolicyExport, SacConfig, TrainConfig,
+};
 
 use crate::error::{Error, IoAt, Result};
 use serde::{Deserialize, Serialize};
@@ -193,6 +195,12 @@ impl Config {
             return Err(Error::Config(format!(
                 "config: lagrangian.export_cost_max = {}: expected a finite value > 0 (1: within Delta_max)",
                 l.export_cost_max
+            )));
+        }
+        if !(l.excess_from.is_finite() && l.excess_from >= 0.0) {
+            return Err(Error::Config(format!(
+                "config: lagrangian.excess_from = {}: expected a finite fraction of Delta_max >= 0",
+                l.excess_from
             )));
         }
         if l.export == PolicyExport::BestProbe && l.probe_envs == 0 {

@@ -114,6 +114,8 @@ fn values_that_mean_nothing_are_refused_by_key() {
             "lagrangian.probe_envs",
         ),
         ("[lagrangian]\nexport = \"best_probe\"", "lagrangian.export"),
+        ("[lagrangian]\nexcess_from = -0.1", "lagrangian.excess_from"),
+        ("[lagrangian]\ncost = \"delta\"", "cost"),
         (
             "[train]\nwarm_start_yaw_deg = [7.0, -21.0]",
             "train.warm_start_yaw_deg",

@@ -201,30 +201,23 @@ pub fn sample_stacked(
         }
         Tensor::from_slice(&v).view([agents as i64, n as i64, w as i64])
     };
+    let obs = stack(&|b| &b.obs, d);
+    let next_obs = stack(&|b| &b.next_obs, d);
+    let costs = with_costs.then(|| stack(&|b| &b.costs, 1));
     Batch {
-        obs: stack(&|b| &b.obs, d),
         actions: stack(&|b| &b.actions, 1),
         rewards: stack(&|b| &b.rewards, 1),
-        costs: with_costs.then(|| stack(&|b| &b.costs, 1)),
-        next_obs: stack(&|b| &b.next_obs, d),
         dones: stack(&|b| &b.dones, 1),
-        critic_obs: (with_costs && critic_sees_cost).then(|| {
-            let with_cost = |obs: &dyn Fn(&ReplayBuffer) -> &[f32],
-                             cost: &dyn Fn(&ReplayBuffer) -> &[f32]| {
-                let mut v = Vec::with_capacity(agents * n * (d + 1));
-                for (b, idx) in buffers.iter().zip(&idx) {
-                    for &i in idx {
-                        v.extend_from_slice(&obs(b)[i * d..(i + 1) * d]);
-                        v.push(cost(b)[i]);
-                    }
-                }
-                Tensor::from_slice(&v).view([agents as i64, n as i64, d as i64 + 1])
-            };
+        critic_obs: costs.as_ref().filter(|_| critic_sees_cost).map(|cost| {
+            let before = stack(&|b| &b.costs_before, 1);
             (
-                with_cost(&|b| &b.obs, &|b| &b.costs_before),
-                with_cost(&|b| &b.next_obs, &|b| &b.costs),
+                Tensor::cat(&[&obs, &before], 2),
+                Tensor::cat(&[&next_obs, cost], 2),
             )
         }),
+        obs,
+        costs,
+        next_obs,
     }
 }
 

@@ -300,7 +300,7 @@ fn update(cfg: &Config, l: &mut Learning, losses: &mut Losses) -> (f64, f64) {
             &l.buffers,
             cfg.sac.batch_size,
             with_costs,
-            cfg.lagrangian.critic_sees_cost,
+            critic_sees_cost(cfg),
             &mut l.rng,
         );
         sampling += t.elapsed().as_secs_f64();

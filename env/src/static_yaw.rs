@@ -104,17 +104,61 @@ pub fn search(
     limits: &[Option<f64>],
     s: &StaticSearch,
 ) -> Result<Vec<StaticPoint>> {
+    search_mean(
+        std::slice::from_ref(env),
+        yaw_limit_deg,
+        control_interval_s,
+        limits,
+        s,
+    )
+}
+
+/// [`search`] over several boxes at once: each setting's gain and Delta are the means over
+/// `envs` (one developed environment per box). A warm start searched on a few training
+/// boxes (`train.warm_start_static_boxes`) is less tied to one box's loads than one
+/// searched on a single box: the same policy's rainflow Delta spreads by about 10 pp
+/// between boxes of one condition (`reports/pilots/README.md`).
+pub fn search_mean(
+    envs: &[FarmEnv],
+    yaw_limit_deg: f64,
+    control_interval_s: f64,
+    limits: &[Option<f64>],
+    s: &StaticSearch,
+) -> Result<Vec<StaticPoint>> {
+    if envs.is_empty() {
+        return Err(Error::Config(
+            "the static-yaw search needs at least one box".into(),
+        ));
+    }
     let axis = grid(-yaw_limit_deg, yaw_limit_deg, s.coarse_deg);
     let coarse: Vec<[f64; 2]> = axis
         .iter()
         .flat_map(|&a| axis.iter().map(move |&b| [a, b]))
         .collect();
     let run = |pts: Vec<[f64; 2]>| -> Result<Vec<StaticPoint>> {
-        map_in_order(&pts, s.threads, |y| {
-            evaluate_point(env, *y, control_interval_s, s)
+        let jobs: Vec<([f64; 2], usize)> = pts
+            .iter()
+            .flat_map(|&y| (0..envs.len()).map(move |k| (y, k)))
+            .collect();
+        let pb = wakesteer_plot::progress::bar(jobs.len() as u64, "static-yaw search (points)");
+        let each: Vec<StaticPoint> = map_in_order(&jobs, s.threads, |(y, k)| {
+            let p = evaluate_point(&envs[*k], *y, control_interval_s, s);
+            pb.inc(1);
+            p
         })
         .into_iter()
-        .collect()
+        .collect::<Result<_>>()?;
+        pb.finish_and_clear();
+        let n = envs.len() as f64;
+        Ok(each
+            .chunks(envs.len())
+            .map(|c| StaticPoint {
+                yaw0_deg: c[0].yaw0_deg,
+                yaw1_deg: c[0].yaw1_deg,
+                power_gain: c.iter().map(|p| p.power_gain).sum::<f64>() / n,
+                delta_rainflow_pct: c.iter().map(|p| p.delta_rainflow_pct).sum::<f64>() / n,
+            })
+            .collect())
     };
     let mut points = run(coarse)?;
     let mut centres: Vec<[f64; 2]> = limits

@@ -77,7 +77,12 @@ pub fn get_or_generate(
     spec: &BoxSpec,
     seed: u64,
 ) -> Result<(TurbulenceBox, bool), BoxError> {
-    std::fs::create_dir_all(dir)?;
+    std::fs::create_dir_all(dir).map_err(|e| {
+        BoxError::Io(std::io::Error::new(
+            e.kind(),
+            format!("box cache {}: {e}", dir.display()),
+        ))
+    })?;
     let path = dir.join(spec.file_name(seed));
     if path.exists() {
         match TurbulenceBox::open(&path, false) {
@@ -86,11 +91,9 @@ pub fn get_or_generate(
         }
     }
     let b = spec.generate(seed);
-    // Write under a process-unique name, then rename: a reader (or a second process
-    // generating the same box) never sees a half-written file.
-    let tmp = path.with_extension(format!("tmp{}", std::process::id()));
-    b.write(&tmp)?;
-    std::fs::rename(&tmp, &path)?;
+    // `write` writes under a name of its own, then renames: a reader (or a second process
+    // or thread generating the same box) never sees a half-written file.
+    b.write(&path)?;
     Ok((TurbulenceBox::open(&path, false)?, true))
 }
 

@@ -296,21 +296,39 @@ impl TurbulenceBox {
         h.extend_from_slice(&self.meta.source.to_le_bytes());
         h.extend_from_slice(&CRC32.checksum(bytes).to_le_bytes());
         h.resize(HEADER_LEN, 0);
-        let tmp = path.with_extension("part");
+        // A name of this writer's own: two processes (or threads) writing the same box at
+        // once each rename their own file (a shared `.part` name made the second rename
+        // fail with a bare "No such file or directory").
+        static WRITES: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+        let k = WRITES.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let mut name = path.file_name().unwrap_or_default().to_os_string();
+        name.push(format!(".part-{}-{k}", std::process::id()));
+        let tmp = path.with_file_name(name);
+        let at = |e: std::io::Error| {
+            BoxError::Io(std::io::Error::new(
+                e.kind(),
+                format!("{}: {e}", path.display()),
+            ))
+        };
         {
-            let mut f = BufWriter::new(File::create(&tmp)?);
-            f.write_all(&h)?;
-            f.write_all(bytes)?;
-            f.flush()?;
+            let mut f = BufWriter::new(File::create(&tmp).map_err(at)?);
+            f.write_all(&h).map_err(at)?;
+            f.write_all(bytes).map_err(at)?;
+            f.flush().map_err(at)?;
         }
         // Atomic rename: a killed run never leaves a truncated box under the final name.
-        std::fs::rename(&tmp, path)?;
+        std::fs::rename(&tmp, path).map_err(at)?;
         Ok(())
     }
 
     /// Memory-map a wakesteer box file; `verify` checks the payload CRC (about 0.1 s / 200 MB).
     pub fn open(path: &Path, verify: bool) -> Result<Self, BoxError> {
-        let f = File::open(path)?;
+        let f = File::open(path).map_err(|e| {
+            BoxError::Io(std::io::Error::new(
+                e.kind(),
+                format!("{}: {e}", path.display()),
+            ))
+        })?;
         // SAFETY: the file is opened read-only and box files are written once, then renamed
         // into place; nothing in wakesteer writes to a box file that may be mapped.
         let m = unsafe { memmap2::Mmap::map(&f)? };

@@ -90,6 +90,29 @@ fn pool_reuses_boxes_on_disk() {
     assert_eq!(bits(&a), bits(&b));
 }
 
+/// Two writers generating the same missing box at once (two studies started together on an
+/// empty cache) both succeed and leave one whole box and no temporary files.
+#[test]
+fn writers_of_the_same_box_at_once_both_succeed() {
+    let dir = tempdir("pool-race");
+    let _ = std::fs::remove_dir_all(&dir);
+    let results: Vec<_> = std::thread::scope(|sc| {
+        let hs: Vec<_> = (0..4)
+            .map(|_| sc.spawn(|| pool::get_or_generate(&dir, &spec(), 3)))
+            .collect();
+        hs.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    let first = bits(&results[0].as_ref().unwrap().0);
+    for r in &results {
+        assert_eq!(bits(&r.as_ref().expect("a writer failed").0), first);
+    }
+    let names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(names.len(), 1, "{names:?}");
+}
+
 fn tempdir(tag: &str) -> std::path::PathBuf {
     let d = std::env::temp_dir().join(format!("wakesteer-sim-test-{tag}-{}", std::process::id()));
     std::fs::create_dir_all(&d).unwrap();

@@ -8,7 +8,8 @@
 //! warm-up, with the error `e = J - target`:
 //!
 //! - integral `I <- clamp(I + ki e, 0, lambda_max)` (anti-windup: it never goes below 0,
-//!   so a long stretch inside the limit does not bank credit);
+//!   so a long stretch inside the limit does not bank credit), with `ki_below_target` in
+//!   place of `ki` while `e < 0` when it is set (lambda falls at a rate of its own);
 //! - derivative `D = kd max(0, J - J_prev)` (only a rising cost pushes);
 //! - `lambda = clamp(kp e + I + D, 0, lambda_max)`.
 //!
@@ -60,7 +61,12 @@ impl Multiplier {
             return;
         }
         let e = j - cfg.cost_target;
-        self.integral = (self.integral + cfg.ki * e).clamp(0.0, cfg.lambda_max);
+        let ki = if e < 0.0 && cfg.ki_below_target > 0.0 {
+            cfg.ki_below_target
+        } else {
+            cfg.ki
+        };
+        self.integral = (self.integral + ki * e).clamp(0.0, cfg.lambda_max);
         let d = cfg.kd * (j - prev).max(0.0);
         self.lambda = (cfg.kp * e + self.integral + d).clamp(0.0, cfg.lambda_max);
         self.prev_cost = j;
@@ -111,5 +117,39 @@ mod tests {
             m.observe(&cfg, 1e12, true);
         }
         assert_eq!(m.lambda, cfg.lambda_max);
+    }
+
+    #[test]
+    fn ki_below_target_only_speeds_the_fall() {
+        // The excess cost's setting: a small target, errors below it small.
+        let slow = LagrangianConfig {
+            cost_target: 0.02,
+            lambda_init: 4.0,
+            ..LagrangianConfig::default()
+        };
+        let fast = LagrangianConfig {
+            ki_below_target: 0.2,
+            ..slow.clone()
+        };
+        let (mut a, mut b) = (Multiplier::new(&slow), Multiplier::new(&fast));
+        // Above target both rise alike (same ki).
+        for _ in 0..50 {
+            a.observe(&slow, 0.1, true);
+            b.observe(&fast, 0.1, true);
+        }
+        assert_eq!(a, b);
+        assert!(a.lambda > 4.0);
+        // Inside (cost 0): the default gain barely moves lambda, the fall gain brings it
+        // to zero, monotonically, and it stays finite and clamped.
+        let mut last = b.lambda;
+        for _ in 0..2000 {
+            a.observe(&slow, 0.0, true);
+            b.observe(&fast, 0.0, true);
+            assert!(b.lambda <= last && b.lambda >= 0.0);
+            last = b.lambda;
+        }
+        assert!(a.lambda > 3.0, "the default gain fell to {}", a.lambda);
+        assert_eq!(b.lambda, 0.0);
+        assert_eq!(b.integral, 0.0);
     }
 }

@@ -395,15 +395,13 @@ pub fn train_steps(
     if cfg.lagrangian.cost_gamma > 0.0 {
         agents.set_cost_gamma(cfg.lagrangian.cost_gamma);
     }
-    if !cfg.train.warm_start_yaw_deg.is_empty() {
-        // Setpoint actions map [-1, 1] onto +-yaw_limit_deg (BlobHeader::yaw_target_deg).
-        let actions: Vec<f64> = cfg
-            .train
-            .warm_start_yaw_deg
-            .iter()
-            .map(|y| y / cfg.env.yaw_limit_deg)
-            .collect();
-        agents.warm_start(&actions)?;
+    let ckpt = out.join("checkpoint");
+    let resuming = resume && ckpt.join("state.toml").exists();
+    // A resumed run's actors come from its checkpoint: no search again.
+    if !resuming {
+        if let Some(actions) = crate::warm_start::actions(cfg, out)? {
+            agents.warm_start(&actions)?;
+        }
     }
     let mut l = Learning {
         agents,
@@ -416,11 +414,10 @@ pub fn train_steps(
         multiplier: Multiplier::new(&cfg.lagrangian),
         probe: ProbeTracker::default(),
     };
-    let ckpt = out.join("checkpoint");
     let mut resumed_from = None;
     let metrics_path = out.join("metrics.csv");
     let header = metrics_header(n_agents, objective::uses_cost(cfg));
-    if resume && ckpt.join("state.toml").exists() {
+    if resuming {
         checkpoint::load(&ckpt, &mut l)?;
         // Keep the metrics up to the checkpoint; the rest is recomputed.
         let old = std::fs::read_to_string(&metrics_path).unwrap_or_default();

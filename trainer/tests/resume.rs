@@ -72,6 +72,38 @@ fn critics_that_see_the_cost_train_and_resume_bit_for_bit() {
     let _ = std::fs::remove_dir_all(dir.parent().unwrap());
 }
 
+/// `train.warm_start_static_boxes`: the run searches static settings on its training boxes
+/// (never the evaluation box), starts its actors at the best one under the margin, writes
+/// the search to `warm_start.csv`, and resumes bit for bit (from its checkpoint, without a
+/// second search).
+#[test]
+fn a_static_warm_start_searches_training_boxes_and_resumes_bit_for_bit() {
+    let _g = TORCH_RNG.lock().unwrap_or_else(|e| e.into_inner());
+    let make = |cache: &std::path::Path| {
+        let mut c = tiny_lagrangian(cache);
+        c.train.warm_start_static_boxes = 2;
+        c.train.warm_start_static_grid_deg = [30.0, 30.0];
+        c.sac.alpha_init = 0.01;
+        c
+    };
+    let dir = resumes_bit_for_bit("static-warm-start", make);
+    let text = std::fs::read_to_string(dir.join("warm_start.csv")).unwrap();
+    let rows: Vec<Vec<f64>> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 9, "a 30 deg grid over +-30 deg: {text}");
+    let chosen: Vec<&Vec<f64>> = rows.iter().filter(|r| r[4] == 1.0).collect();
+    assert_eq!(chosen.len(), 1, "{text}");
+    let (limit, best) = (0.9 * 10.0, chosen[0]);
+    assert!(best[3] <= limit, "{text}");
+    for r in rows.iter().filter(|r| r[3] <= limit) {
+        assert!(r[2] <= best[2], "{r:?} beats the chosen {best:?}");
+    }
+    let _ = std::fs::remove_dir_all(dir.parent().unwrap());
+}
+
 fn resumes_bit_for_bit(
     name: &str,
     make: fn(&std::path::Path) -> wakesteer_trainer::config::Config,

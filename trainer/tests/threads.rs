@@ -53,10 +53,14 @@ fn new_keys_at_their_defaults_train_the_same_bits() {
         "{}\n",
         toml::to_string(&plain).unwrap().replace(
             "[train]\n",
-            "[train]\nconstraint = \"penalty\"\npenalty_scale = 1.0\nyaw_travel_cost = 0.0\n"
+            "[train]\nconstraint = \"penalty\"\npenalty_scale = 1.0\nyaw_travel_cost = 0.0\n\
+             warm_start_static_boxes = 0\nwarm_start_static_margin = 0.9\n\
+             warm_start_static_grid_deg = [5.0, 1.0]\n"
         )
     );
     let text = text.replace("[env]\n", "[env]\nyaw_deadband_deg = 0.0\n");
+    assert!(text.contains("[lagrangian]\n"), "{text}");
+    let text = text.replace("[lagrangian]\n", "[lagrangian]\nki_below_target = 0.0\n");
     let spelled = wakesteer_trainer::config::Config::from_toml(&text).unwrap();
     assert_eq!(spelled, plain);
     let (a, b) = (root.join("plain"), root.join("spelled"));

@@ -93,10 +93,31 @@ pub struct TrainConfig {
     #[serde(skip_serializing_if = "is_zero")]
     pub yaw_travel_cost: f64,
     /// Warm start (setpoint actions only): the actors start out commanding these yaw
-    /// offsets, deg, one per turbine, for any observation (e.g. the best static setting
-    /// under the load limit, `trainer static-yaw`); empty: the usual start near 0.
+    /// offsets, deg, one per turbine, for any observation (e.g. a best static setting
+    /// under the load limit); empty: the usual start near 0.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub warm_start_yaw_deg: Vec<f64>,
+    /// Warm start from a static-yaw search on training boxes (setpoint actions only): the
+    /// first this many boxes of the training pool are searched (rainflow Delta, the same
+    /// grid and protocol as the study's reference, 5 then 1 deg, the last turbine at 0) and
+    /// the actors start at the setting with the best mean gain whose mean Delta is at most
+    /// `warm_start_static_margin x Delta_max` (unconstrained: the best). The evaluation box
+    /// stays unseen. 0 (the default): no search. The setting found is written to
+    /// `<run>/warm_start.csv`.
+    #[serde(skip_serializing_if = "is_zero_usize")]
+    pub warm_start_static_boxes: usize,
+    /// With `warm_start_static_boxes`: the fraction of Delta_max the searched setting may
+    /// use (a margin against the spread of Delta between boxes).
+    #[serde(skip_serializing_if = "is_point_nine")]
+    pub warm_start_static_margin: f64,
+    /// With `warm_start_static_boxes`: the search's coarse and fine grid steps, deg (the
+    /// study's reference search: 5 then 1).
+    #[serde(skip_serializing_if = "is_five_one")]
+    pub warm_start_static_grid_deg: [f64; 2],
+}
+
+fn is_five_one(v: &[f64; 2]) -> bool {
+    *v == [5.0, 1.0]
 }
 
 /// The constraint method (`[train] constraint`).
@@ -122,6 +143,14 @@ pub struct LagrangianConfig {
     pub kp: f64,
     /// Integral gain (per unit of cost error and vector step).
     pub ki: f64,
+    /// Integral gain while the smoothed cost is below `cost_target` (0: `ki`). With the
+    /// excess cost the error below target is at most `cost_target` (e.g. 0.02) while above
+    /// it is ten times that, so one gain lets lambda rise in tens of steps and fall in
+    /// tens of thousands: the learner stays far inside the limit
+    /// (`reports/pilots/README.md`). A larger gain here lets lambda fall back at a rate of
+    /// its own without letting it wind up.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub ki_below_target: f64,
     /// Derivative gain (on rises of the smoothed cost only).
     pub kd: f64,
     /// Starting multiplier.
@@ -213,6 +242,7 @@ impl Default for LagrangianConfig {
             cost_target: 0.85,
             kp: 0.5,
             ki: 0.005,
+            ki_below_target: 0.0,
             kd: 0.0,
             lambda_init: 0.0,
             lambda_max: 50.0,
@@ -242,6 +272,9 @@ impl Default for TrainConfig {
             penalty_scale: 1.0,
             yaw_travel_cost: 0.0,
             warm_start_yaw_deg: Vec::new(),
+            warm_start_static_boxes: 0,
+            warm_start_static_margin: 0.9,
+            warm_start_static_grid_deg: [5.0, 1.0],
         }
     }
 }

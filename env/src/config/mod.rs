@@ -146,6 +146,37 @@ impl Config {
         finite_nonneg("env.yaw_deadband_deg", e.yaw_deadband_deg)?;
         finite_nonneg("train.penalty_scale", t.penalty_scale)?;
         finite_nonneg("train.yaw_travel_cost", t.yaw_travel_cost)?;
+        if t.warm_start_static_boxes > 0 {
+            if e.action_mode != ActionMode::Setpoint {
+                return Err(Error::Config(
+                    "config: train.warm_start_static_boxes needs env.action_mode = \"setpoint\""
+                        .into(),
+                ));
+            }
+            if !t.warm_start_yaw_deg.is_empty() {
+                return Err(Error::Config(
+                    "config: train.warm_start_static_boxes and train.warm_start_yaw_deg both set: give one warm start".into(),
+                ));
+            }
+            if t.warm_start_static_boxes > e.box_pool.max(1) {
+                return Err(Error::Config(format!(
+                    "config: train.warm_start_static_boxes = {}: expected at most env.box_pool = {}",
+                    t.warm_start_static_boxes, e.box_pool
+                )));
+            }
+        }
+        let [coarse, fine] = t.warm_start_static_grid_deg;
+        if !(fine > 0.0 && coarse >= fine && coarse.is_finite()) {
+            return Err(Error::Config(format!(
+                "config: train.warm_start_static_grid_deg = [{coarse}, {fine}]: expected [coarse, fine] deg with coarse >= fine > 0"
+            )));
+        }
+        if !(t.warm_start_static_margin > 0.0 && t.warm_start_static_margin.is_finite()) {
+            return Err(Error::Config(format!(
+                "config: train.warm_start_static_margin = {}: expected a finite fraction of Delta_max > 0",
+                t.warm_start_static_margin
+            )));
+        }
         if !t.warm_start_yaw_deg.is_empty() {
             if e.action_mode != ActionMode::Setpoint {
                 return Err(Error::Config(
@@ -173,6 +204,7 @@ impl Config {
         for (k, v) in [
             ("lagrangian.kp", l.kp),
             ("lagrangian.ki", l.ki),
+            ("lagrangian.ki_below_target", l.ki_below_target),
             ("lagrangian.kd", l.kd),
             ("lagrangian.lambda_init", l.lambda_init),
             ("lagrangian.lambda_max", l.lambda_max),

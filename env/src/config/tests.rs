@@ -115,6 +115,30 @@ fn values_that_mean_nothing_are_refused_by_key() {
         ),
         ("[lagrangian]\nexport = \"best_probe\"", "lagrangian.export"),
         ("[lagrangian]\nexcess_from = -0.1", "lagrangian.excess_from"),
+        (
+            "[lagrangian]\nki_below_target = -1.0",
+            "lagrangian.ki_below_target",
+        ),
+        (
+            "[train]\nwarm_start_static_margin = 0.0",
+            "train.warm_start_static_margin",
+        ),
+        (
+            "[env]\naction_mode = \"yaw_change\"\n[train]\nwarm_start_static_boxes = 2",
+            "train.warm_start_static_boxes",
+        ),
+        (
+            "[train]\nwarm_start_static_boxes = 2\nwarm_start_yaw_deg = [7.0, -21.0, 0.0]",
+            "train.warm_start_static_boxes",
+        ),
+        (
+            "[train]\nwarm_start_static_grid_deg = [1.0, 5.0]",
+            "train.warm_start_static_grid_deg",
+        ),
+        (
+            "[env]\nbox_pool = 4\n[train]\nwarm_start_static_boxes = 5",
+            "train.warm_start_static_boxes",
+        ),
         ("[lagrangian]\ncost = \"delta\"", "cost"),
         (
             "[train]\nwarm_start_yaw_deg = [7.0, -21.0]",

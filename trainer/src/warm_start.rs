@@ -1,0 +1,117 @@
+//! The actors' warm start: the yaw offsets every actor commands at the first step, either
+//! given (`train.warm_start_yaw_deg`) or found by a static-yaw search on training boxes
+//! (`train.warm_start_static_boxes`).
+//!
+//! The search is the study's reference search (`static_yaw::search_mean`: a 5 deg grid, then
+//! 1 deg around the best (`warm_start_static_grid_deg`), rainflow Delta averaged over 1000-3000 s after the spin-up) on the
+//! first boxes of the training pool, so the evaluation box stays unseen; the setting with the
+//! best mean gain whose mean Delta is at most `warm_start_static_margin x Delta_max` is the
+//! start. Why a search on training boxes: a warm start taken from the study's box is a leak
+//! (the pilots' (7, -21, 0), `reports/pilots/README.md`), and a constrained learner started
+//! at yaw 0 has to cross the limit's whole budget to find a setting that a grid finds in
+//! minutes.
+
+use crate::config::Config;
+use crate::error::{IoAt, Result};
+use crate::static_yaw::{self, StaticPoint, StaticSearch};
+use crate::{eval, train};
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// The study's evaluation protocol (`reproduce::plan`, full scale): simulated time after
+/// the spin-up and the start of the analysis region, s.
+const DURATION_S: f64 = 3000.0;
+const ANALYSIS_FROM_S: f64 = 1000.0;
+
+/// A setting must stay this far inside the yaw range: the warm start sets the actor's
+/// output bias to atanh(yaw / limit), which is infinite at the limit.
+const INSIDE_LIMIT: f64 = 0.98;
+
+/// The actions (in [-1, 1], setpoint mode: yaw / yaw_limit) the actors start from, one per
+/// turbine; `None` without a warm start. A static search writes its points and the chosen
+/// setting to `<out>/warm_start.csv`.
+pub fn actions(cfg: &Config, out: &Path) -> Result<Option<Vec<f64>>> {
+    let limit = cfg.env.yaw_limit_deg;
+    let yaw = if !cfg.train.warm_start_yaw_deg.is_empty() {
+        cfg.train.warm_start_yaw_deg.clone()
+    } else if cfg.train.warm_start_static_boxes > 0 {
+        let best = searched_setting(cfg, out)?;
+        let mut y = vec![0.0; cfg.env.n_turbines];
+        y[0] = best.yaw0_deg;
+        if y.len() > 1 {
+            y[1] = best.yaw1_deg;
+        }
+        y.iter()
+            .map(|v| v.clamp(-INSIDE_LIMIT * limit, INSIDE_LIMIT * limit))
+            .collect()
+    } else {
+        return Ok(None);
+    };
+    Ok(Some(yaw.iter().map(|y| y / limit).collect()))
+}
+
+/// The static search on the first `warm_start_static_boxes` training boxes; the best setting
+/// under the margin (yaw 0 if none is under it).
+fn searched_setting(cfg: &Config, out: &Path) -> Result<StaticPoint> {
+    let n = cfg.train.warm_start_static_boxes;
+    let t0 = std::time::Instant::now();
+    eprintln!("warm start: static-yaw search on {n} training box(es)");
+    let envs = (0..n)
+        .map(|k| {
+            let turb = train::pool_box(cfg, cfg.env.box_seed + k as u64)?;
+            Ok(eval::evaluation_env(cfg, turb)?)
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let limit = cfg
+        .env
+        .delta_max
+        .pct()
+        .map(|d| d * cfg.train.warm_start_static_margin);
+    let [coarse_deg, fine_deg] = cfg.train.warm_start_static_grid_deg;
+    let s = StaticSearch {
+        coarse_deg,
+        fine_deg,
+        duration_s: DURATION_S,
+        analysis_from_s: ANALYSIS_FROM_S,
+        threads: cfg.train.threads.max(1),
+    };
+    let pts = static_yaw::search_mean(
+        &envs,
+        cfg.env.yaw_limit_deg,
+        cfg.env.control_interval_s,
+        &[limit],
+        &s,
+    )?;
+    let best = static_yaw::best_under(&pts, limit).unwrap_or(StaticPoint {
+        yaw0_deg: 0.0,
+        yaw1_deg: 0.0,
+        power_gain: 0.0,
+        delta_rainflow_pct: 0.0,
+    });
+    let mut text = String::from("yaw0_deg,yaw1_deg,power_gain,delta_rainflow_pct,chosen\n");
+    for p in &pts {
+        let _ = writeln!(
+            text,
+            "{},{},{:.6},{:.4},{}",
+            p.yaw0_deg,
+            p.yaw1_deg,
+            p.power_gain,
+            p.delta_rainflow_pct,
+            u8::from(p == &best)
+        );
+    }
+    let path = out.join("warm_start.csv");
+    std::fs::write(&path, text).at(&path)?;
+    eprintln!(
+        "warm start: ({}, {}) deg, mean gain {:+.2} %, mean Delta {:+.1} pp over {n} box(es), \
+         limit {}; {} points in {:.0} s",
+        best.yaw0_deg,
+        best.yaw1_deg,
+        100.0 * best.power_gain,
+        best.delta_rainflow_pct,
+        limit.map_or("none".to_string(), |l| format!("{l:.1} pp")),
+        pts.len(),
+        t0.elapsed().as_secs_f64()
+    );
+    Ok(best)
+}

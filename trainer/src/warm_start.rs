@@ -50,9 +50,53 @@ pub fn actions(cfg: &Config, out: &Path) -> Result<Option<Vec<f64>>> {
     Ok(Some(yaw.iter().map(|y| y / limit).collect()))
 }
 
-/// The static search on the first `warm_start_static_boxes` training boxes; the best setting
-/// under the margin (yaw 0 if none is under it).
+/// The file in the box cache that holds a finished search for this config's farm, boxes,
+/// grid and limit: runs that differ only in their seed or learning settings (a study's three
+/// seeds of one Delta_max) search once. The key is the FNV-1a hash of `[env]` with the keys
+/// that do not change a static evaluation cleared, and of the search settings.
+fn cache_path(cfg: &Config, limit: Option<f64>) -> std::path::PathBuf {
+    let mut e = cfg.env.clone();
+    e.n_env = 0;
+    e.box_pool = 0;
+    e.reset_interval = 0;
+    e.warmup_steps = 0;
+    e.box_cache = String::new();
+    e.delta_max = crate::config::DeltaMax::Pct(0.0);
+    let key = format!(
+        "{}\nlimit = {limit:?}\nboxes = {}\ngrid = {:?}\nduration = {DURATION_S}\nanalysis_from = {ANALYSIS_FROM_S}\n",
+        toml::to_string(&e).unwrap_or_default(),
+        cfg.train.warm_start_static_boxes,
+        cfg.train.warm_start_static_grid_deg,
+    );
+    Path::new(&cfg.env.box_cache).join(format!(
+        "warm-start-search-{:016x}.csv",
+        wakesteer_export::fnv1a64(key.as_bytes())
+    ))
+}
+
+/// The static search on the first `warm_start_static_boxes` training boxes (or its cached
+/// result); the best setting under the margin (yaw 0 if none is under it).
 fn searched_setting(cfg: &Config, out: &Path) -> Result<StaticPoint> {
+    let limit = cfg
+        .env
+        .delta_max
+        .pct()
+        .map(|d| d * cfg.train.warm_start_static_margin);
+    let cached = cache_path(cfg, limit);
+    let path = out.join("warm_start.csv");
+    if let Some(best) = std::fs::read_to_string(&cached)
+        .ok()
+        .and_then(|t| chosen_row(&t))
+    {
+        std::fs::copy(&cached, &path).at(&path)?;
+        eprintln!(
+            "warm start: ({}, {}) deg from the cached search {}",
+            best.yaw0_deg,
+            best.yaw1_deg,
+            cached.display()
+        );
+        return Ok(best);
+    }
     let n = cfg.train.warm_start_static_boxes;
     let t0 = std::time::Instant::now();
     eprintln!("warm start: static-yaw search on {n} training box(es)");
@@ -62,11 +106,6 @@ fn searched_setting(cfg: &Config, out: &Path) -> Result<StaticPoint> {
             Ok(eval::evaluation_env(cfg, turb)?)
         })
         .collect::<Result<Vec<_>>>()?;
-    let limit = cfg
-        .env
-        .delta_max
-        .pct()
-        .map(|d| d * cfg.train.warm_start_static_margin);
     let [coarse_deg, fine_deg] = cfg.train.warm_start_static_grid_deg;
     let s = StaticSearch {
         coarse_deg,
@@ -100,8 +139,13 @@ fn searched_setting(cfg: &Config, out: &Path) -> Result<StaticPoint> {
             u8::from(p == &best)
         );
     }
-    let path = out.join("warm_start.csv");
-    std::fs::write(&path, text).at(&path)?;
+    std::fs::write(&path, text.as_bytes()).at(&path)?;
+    // Into the cache under a name of this process's own, then renamed: a run reading it
+    // never sees half a file. A cache that cannot be written only costs a later search.
+    let tmp = cached.with_extension(format!("csv.part-{}", std::process::id()));
+    if std::fs::write(&tmp, text.as_bytes()).is_ok() && std::fs::rename(&tmp, &cached).is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
     eprintln!(
         "warm start: ({}, {}) deg, mean gain {:+.2} %, mean Delta {:+.1} pp over {n} box(es), \
          limit {}; {} points in {:.0} s",
@@ -114,4 +158,24 @@ fn searched_setting(cfg: &Config, out: &Path) -> Result<StaticPoint> {
         t0.elapsed().as_secs_f64()
     );
     Ok(best)
+}
+
+/// The row marked `chosen` in a search file (None if the file is not one).
+fn chosen_row(text: &str) -> Option<StaticPoint> {
+    let mut lines = text.lines();
+    if lines.next()? != "yaw0_deg,yaw1_deg,power_gain,delta_rainflow_pct,chosen" {
+        return None;
+    }
+    lines.find_map(|l| {
+        let v: Vec<f64> = l
+            .split(',')
+            .map(|x| x.parse().ok())
+            .collect::<Option<_>>()?;
+        (v.len() == 5 && v[4] == 1.0).then(|| StaticPoint {
+            yaw0_deg: v[0],
+            yaw1_deg: v[1],
+            power_gain: v[2],
+            delta_rainflow_pct: v[3],
+        })
+    })
 }

@@ -83,8 +83,42 @@ fn study_runs_skips_resumes_and_reports() {
     assert_eq!(run_all(&a, exe, 2, 2).unwrap(), (4, 0));
     let pts = static_reference(&a, 2, true).unwrap();
     assert!(pts.len() >= 25, "coarse grid of 5 x 5 plus refinements");
+    // The deployable reference: chosen on the (two) training boxes, run on the evaluation
+    // box with the same protocol, so a setting both searches simulated reads the same there.
+    let deployed = reproduce::deployable_static(&a, 2, true).unwrap();
+    assert_eq!(deployed.len(), 2, "none and 20 pp");
+    let train_pts = reproduce::orchestrate::read_static_csv(&a.join("static_training_boxes.csv"));
+    assert!(train_pts.len() >= 25);
+    for d in &deployed {
+        let best = wakesteer_trainer::static_yaw::best_under(&train_pts, d.limit).unwrap();
+        assert_eq!(
+            (best.yaw0_deg, best.yaw1_deg),
+            (d.on_training.yaw0_deg, d.on_training.yaw1_deg)
+        );
+        if let Some(p) = pts
+            .iter()
+            .find(|p| (p.yaw0_deg, p.yaw1_deg) == (d.on_eval.yaw0_deg, d.on_eval.yaw1_deg))
+        {
+            assert!(
+                (p.power_gain - d.on_eval.power_gain).abs() < 1e-5,
+                "{p:?} {d:?}"
+            );
+        }
+    }
+    // Read back from static_deployed.csv (no search without `compute`).
+    let back = reproduce::deployable_static(&a, 2, false).unwrap();
+    assert_eq!(back.len(), deployed.len());
+    for (x, y) in back.iter().zip(&deployed) {
+        assert_eq!(
+            (x.limit, x.on_eval.yaw0_deg, x.on_eval.yaw1_deg),
+            (y.limit, y.on_eval.yaw0_deg, y.on_eval.yaw1_deg)
+        );
+        assert!((x.on_eval.power_gain - y.on_eval.power_gain).abs() < 1e-6);
+        assert!((x.on_training.delta_rainflow_pct - y.on_training.delta_rainflow_pct).abs() < 1e-4);
+    }
     let report = write_report(&a, &pts).unwrap();
     let text = std::fs::read_to_string(&report).unwrap();
+    assert!(text.contains("Deployable reference"), "{text}");
     assert!(
         text.contains("| 20 | 2 |") && text.contains("| none | 2 |"),
         "{text}"

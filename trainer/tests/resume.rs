@@ -74,7 +74,8 @@ fn critics_that_see_the_cost_train_and_resume_bit_for_bit() {
 
 /// `train.warm_start_static_boxes`: the run searches static settings on its training boxes
 /// (never the evaluation box), starts its actors at the best one under the margin, writes
-/// the search to `warm_start.csv`, and resumes bit for bit (from its checkpoint, without a
+/// the search to `warm_start.csv` and to the box cache (a second run with the same farm and
+/// limit reads it from there), and resumes bit for bit (from its checkpoint, without a
 /// second search).
 #[test]
 fn a_static_warm_start_searches_training_boxes_and_resumes_bit_for_bit() {
@@ -101,6 +102,20 @@ fn a_static_warm_start_searches_training_boxes_and_resumes_bit_for_bit() {
     for r in rows.iter().filter(|r| r[3] <= limit) {
         assert!(r[2] <= best[2], "{r:?} beats the chosen {best:?}");
     }
+    // The second run (same farm, boxes and limit) took the search from the box cache.
+    let b = dir.parent().unwrap().join("b");
+    assert_eq!(
+        std::fs::read_to_string(b.join("warm_start.csv")).unwrap(),
+        text
+    );
+    let cached = std::fs::read_dir(dir.parent().unwrap().join("boxes"))
+        .unwrap()
+        .filter(|e| {
+            let n = e.as_ref().unwrap().file_name();
+            n.to_string_lossy().starts_with("warm-start-search-")
+        })
+        .count();
+    assert_eq!(cached, 1);
     let _ = std::fs::remove_dir_all(dir.parent().unwrap());
 }
 

@@ -5,7 +5,8 @@
 //!
 //! Layout of `<out>`: `study.toml` (the plan: base config text, Delta_max values, seeds,
 //! scale, evaluation protocol), `runs/<name>/` (a `trainer train` folder plus `trained.toml`
-//! and `eval-box<seed>/`), `static_yaw.csv`, `report.md`, `runs.csv`, `figures/`, and
+//! and `eval-box<seed>/`), `static_yaw.csv`, `static_training_boxes.csv` and
+//! `static_deployed.csv` (the deployable reference), `report.md`, `runs.csv`, `figures/`, and
 //! `policies/<delta>.bin` (the representative blobs).
 //!
 //! Each run is one child process (`trainer reproduce --out <out> --task <name>`): libtorch's
@@ -15,12 +16,14 @@
 //! resumes from its last checkpoint (one episode at most is recomputed, bit for bit).
 //!
 //! The parts, by job: [`plan`] (the study's plan and run configs), [`orchestrate`] (tasks,
-//! child processes, the lock, the static-yaw reference), [`results`] (the report as a value,
+//! child processes, the lock, the static-yaw reference), [`deployable`] (the static
+//! setting chosen on training boxes, run on the evaluation box), [`results`] (the report as a value,
 //! read from the run folders), [`render`] (the report's Markdown and `runs.csv`),
 //! [`figures`] (its PNGs), [`findings`] (the paper's findings checked), [`ablation`] (one row per run folder, `--ablation`) and
 //! [`slurm`] (the job-array script).
 
 pub mod ablation;
+pub mod deployable;
 pub mod figures;
 pub mod findings;
 pub mod orchestrate;
@@ -31,6 +34,7 @@ pub mod slurm;
 
 pub use crate::eval::{TurbineActivity, YawActivity, YawSummary};
 pub use ablation::{ablation_rows, write_ablation, AblationRow};
+pub use deployable::{deployable_static, Deployed};
 pub use orchestrate::{
     prepare_boxes, run_all, run_finished, run_task, static_reference, StudyLock, TaskOutcome,
     Trained,

@@ -234,7 +234,62 @@ fn results_table(rep: &Report, md: &mut String) -> Result<()> {
         }
     }
     md.push('\n');
+    deployable_section(rep, md);
     Ok(())
+}
+
+/// The deployable static reference (`deployable.rs`), when the study has computed it: the
+/// setting chosen on training boxes, on the evaluation box, and the learned representative
+/// against it.
+fn deployable_section(rep: &Report, md: &mut String) {
+    let deployed = super::deployable::read_deployed(&rep.out.join("static_deployed.csv"));
+    if deployed.is_empty() {
+        return;
+    }
+    let _ = writeln!(
+        md,
+        "**Deployable reference: the static setting chosen without the evaluation box** \
+         (best mean gain under the limit on the first {} training boxes, same grid and \
+         protocol; `static_deployed.csv`, `deployable.rs`), then run on the evaluation box. The \
+         upper reference above picks, from the evaluation box's own loads, the settings whose \
+         Delta happens to be low there; this one is what a user without that knowledge \
+         would deploy.\n\n\
+         | constraint | yaw WT0 / WT1 | training boxes: gain / Delta | evaluation box: gain / Delta | within the limit (mean) | of the upper reference | learned representative / this |\n\
+         |---|---|---|---|---|---|---|",
+        super::deployable::TRAINING_BOXES
+    );
+    for d in &deployed {
+        let e = d.on_eval;
+        let within = d.limit.map_or("-".into(), |l| {
+            if e.delta_rainflow_pct <= l {
+                "yes".to_string()
+            } else {
+                "**no**".to_string()
+            }
+        });
+        let learned = rep
+            .groups
+            .iter()
+            .find(|g| g.limit == d.limit)
+            .map(|g| rep.rep(g).eval.power_gain)
+            .filter(|_| e.power_gain > 0.0)
+            .map_or("-".into(), |gain| {
+                format!("{:.0} %", 100.0 * gain / e.power_gain)
+            });
+        let _ = writeln!(
+            md,
+            "| {} | {:+.0} / {:+.0} deg | {:+.2} % / {:+.1} pp | {:+.2} % / {:+.1} pp | {within} | {} | {learned} |",
+            d.limit.map_or("none".into(), |x| format!("Delta <= {x} pp")),
+            e.yaw0_deg,
+            e.yaw1_deg,
+            100.0 * d.on_training.power_gain,
+            d.on_training.delta_rainflow_pct,
+            100.0 * e.power_gain,
+            e.delta_rainflow_pct,
+            of_static(e.power_gain, &rep.static_pts, d.limit),
+        );
+    }
+    md.push('\n');
 }
 
 /// Yaw activity per run and turbine, agents against the baseline, from each evaluation's

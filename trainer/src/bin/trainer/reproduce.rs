@@ -120,6 +120,7 @@ impl ReproduceArgs {
             );
         }
         let pts = reproduce::static_reference(&out, threads, !report_only || with_static)?;
+        reproduce::deployable_static(&out, threads, !report_only || with_static)?;
         let report = reproduce::write_report(&out, &pts)?;
         println!("wrote {}", report.display());
         Ok(())

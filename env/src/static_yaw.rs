@@ -125,6 +125,20 @@ pub fn search_mean(
     limits: &[Option<f64>],
     s: &StaticSearch,
 ) -> Result<Vec<StaticPoint>> {
+    search_mean_with(envs, yaw_limit_deg, control_interval_s, limits, s, &[])
+}
+
+/// [`search_mean`] that takes the settings in `known` (from an earlier search on the same
+/// boxes and protocol, in memory) instead of simulating them again: the result is the same
+/// as without them, bit for bit, and searches for several limits share their coarse grid.
+pub fn search_mean_with(
+    envs: &[FarmEnv],
+    yaw_limit_deg: f64,
+    control_interval_s: f64,
+    limits: &[Option<f64>],
+    s: &StaticSearch,
+    known: &[StaticPoint],
+) -> Result<Vec<StaticPoint>> {
     if envs.is_empty() {
         return Err(Error::Config(
             "the static-yaw search needs at least one box".into(),
@@ -135,9 +149,11 @@ pub fn search_mean(
         .iter()
         .flat_map(|&a| axis.iter().map(move |&b| [a, b]))
         .collect();
+    let same = |p: &StaticPoint, y: &[f64; 2]| p.yaw0_deg == y[0] && p.yaw1_deg == y[1];
     let run = |pts: Vec<[f64; 2]>| -> Result<Vec<StaticPoint>> {
         let jobs: Vec<([f64; 2], usize)> = pts
             .iter()
+            .filter(|y| !known.iter().any(|p| same(p, y)))
             .flat_map(|&y| (0..envs.len()).map(move |k| (y, k)))
             .collect();
         let pb = wakesteer_plot::progress::bar(jobs.len() as u64, "static-yaw search (points)");
@@ -150,13 +166,18 @@ pub fn search_mean(
         .collect::<Result<_>>()?;
         pb.finish_and_clear();
         let n = envs.len() as f64;
-        Ok(each
-            .chunks(envs.len())
-            .map(|c| StaticPoint {
-                yaw0_deg: c[0].yaw0_deg,
-                yaw1_deg: c[0].yaw1_deg,
-                power_gain: c.iter().map(|p| p.power_gain).sum::<f64>() / n,
-                delta_rainflow_pct: c.iter().map(|p| p.delta_rainflow_pct).sum::<f64>() / n,
+        let mut new = each.chunks(envs.len()).map(|c| StaticPoint {
+            yaw0_deg: c[0].yaw0_deg,
+            yaw1_deg: c[0].yaw1_deg,
+            power_gain: c.iter().map(|p| p.power_gain).sum::<f64>() / n,
+            delta_rainflow_pct: c.iter().map(|p| p.delta_rainflow_pct).sum::<f64>() / n,
+        });
+        // In the order asked, known settings taken as they are.
+        Ok(pts
+            .iter()
+            .map(|y| match known.iter().find(|p| same(p, y)) {
+                Some(p) => *p,
+                None => new.next().expect("one mean per simulated setting"),
             })
             .collect())
     };

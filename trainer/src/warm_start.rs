@@ -74,20 +74,26 @@ fn cache_path(cfg: &Config, limit: Option<f64>) -> std::path::PathBuf {
     ))
 }
 
+/// The limit a config's warm start searches under (pp; None: unconstrained).
+fn search_limit(cfg: &Config) -> Option<f64> {
+    cfg.env
+        .delta_max
+        .pct()
+        .map(|d| d * cfg.train.warm_start_static_margin)
+}
+
+/// The cached search's chosen setting for `cfg`, if there is one.
+fn cached_setting(cfg: &Config) -> Option<(StaticPoint, std::path::PathBuf)> {
+    let cached = cache_path(cfg, search_limit(cfg));
+    let best = chosen_row(&std::fs::read_to_string(&cached).ok()?)?;
+    Some((best, cached))
+}
+
 /// The static search on the first `warm_start_static_boxes` training boxes (or its cached
 /// result); the best setting under the margin (yaw 0 if none is under it).
 fn searched_setting(cfg: &Config, out: &Path) -> Result<StaticPoint> {
-    let limit = cfg
-        .env
-        .delta_max
-        .pct()
-        .map(|d| d * cfg.train.warm_start_static_margin);
-    let cached = cache_path(cfg, limit);
     let path = out.join("warm_start.csv");
-    if let Some(best) = std::fs::read_to_string(&cached)
-        .ok()
-        .and_then(|t| chosen_row(&t))
-    {
+    if let Some((best, cached)) = cached_setting(cfg) {
         std::fs::copy(&cached, &path).at(&path)?;
         eprintln!(
             "warm start: ({}, {}) deg from the cached search {}",
@@ -97,29 +103,53 @@ fn searched_setting(cfg: &Config, out: &Path) -> Result<StaticPoint> {
         );
         return Ok(best);
     }
-    let n = cfg.train.warm_start_static_boxes;
-    let t0 = std::time::Instant::now();
-    eprintln!("warm start: static-yaw search on {n} training box(es)");
-    let envs = (0..n)
+    let envs = training_envs(cfg)?;
+    let (best, text, _) = search_and_cache(cfg, &envs, &[], cfg.train.threads.max(1))?;
+    std::fs::write(&path, text.as_bytes()).at(&path)?;
+    Ok(best)
+}
+
+/// The developed evaluation environments of the first `warm_start_static_boxes` training
+/// boxes.
+fn training_envs(cfg: &Config) -> Result<Vec<crate::env::FarmEnv>> {
+    (0..cfg.train.warm_start_static_boxes)
         .map(|k| {
             let turb = train::pool_box(cfg, cfg.env.box_seed + k as u64)?;
             Ok(eval::evaluation_env(cfg, turb)?)
         })
-        .collect::<Result<Vec<_>>>()?;
+        .collect()
+}
+
+/// Search for `cfg`'s limit on `envs` (taking the settings in `known` as they are), write the
+/// result into the box cache; the best setting, the file's text and the points.
+fn search_and_cache(
+    cfg: &Config,
+    envs: &[crate::env::FarmEnv],
+    known: &[StaticPoint],
+    threads: usize,
+) -> Result<(StaticPoint, String, Vec<StaticPoint>)> {
+    let limit = search_limit(cfg);
+    let t0 = std::time::Instant::now();
+    eprintln!(
+        "warm start: static-yaw search on {} training box(es), limit {}",
+        envs.len(),
+        limit.map_or("none".to_string(), |l| format!("{l:.1} pp"))
+    );
     let [coarse_deg, fine_deg] = cfg.train.warm_start_static_grid_deg;
     let s = StaticSearch {
         coarse_deg,
         fine_deg,
         duration_s: DURATION_S,
         analysis_from_s: ANALYSIS_FROM_S,
-        threads: cfg.train.threads.max(1),
+        threads,
     };
-    let pts = static_yaw::search_mean(
-        &envs,
+    let pts = static_yaw::search_mean_with(
+        envs,
         cfg.env.yaw_limit_deg,
         cfg.env.control_interval_s,
         &[limit],
         &s,
+        known,
     )?;
     let best = static_yaw::best_under(&pts, limit).unwrap_or(StaticPoint {
         yaw0_deg: 0.0,
@@ -139,25 +169,61 @@ fn searched_setting(cfg: &Config, out: &Path) -> Result<StaticPoint> {
             u8::from(p == &best)
         );
     }
-    std::fs::write(&path, text.as_bytes()).at(&path)?;
     // Into the cache under a name of this process's own, then renamed: a run reading it
     // never sees half a file. A cache that cannot be written only costs a later search.
+    let cached = cache_path(cfg, limit);
     let tmp = cached.with_extension(format!("csv.part-{}", std::process::id()));
     if std::fs::write(&tmp, text.as_bytes()).is_ok() && std::fs::rename(&tmp, &cached).is_err() {
         let _ = std::fs::remove_file(&tmp);
     }
     eprintln!(
-        "warm start: ({}, {}) deg, mean gain {:+.2} %, mean Delta {:+.1} pp over {n} box(es), \
-         limit {}; {} points in {:.0} s",
+        "warm start: ({}, {}) deg, mean gain {:+.2} %, mean Delta {:+.1} pp; {} points in {:.0} s",
         best.yaw0_deg,
         best.yaw1_deg,
         100.0 * best.power_gain,
         best.delta_rainflow_pct,
-        limit.map_or("none".to_string(), |l| format!("{l:.1} pp")),
         pts.len(),
         t0.elapsed().as_secs_f64()
     );
-    Ok(best)
+    Ok((best, text, pts))
+}
+
+/// Search, before a study's runs start, every warm start its run configs need that is not
+/// cached yet, on `threads` threads in this one process: configs on the same boxes share
+/// the settings already simulated (`search_mean_with`; the same result as searching each
+/// alone), and two runs started together do not search the same thing twice.
+pub fn prepare(cfgs: &[Config], threads: usize) -> Result<()> {
+    let todo: Vec<&Config> = cfgs
+        .iter()
+        .filter(|c| c.train.warm_start_static_boxes > 0 && cached_setting(c).is_none())
+        .collect();
+    // Groups of configs on the same boxes and protocol: the cache key without the limit.
+    let mut done: Vec<(
+        std::path::PathBuf,
+        Vec<crate::env::FarmEnv>,
+        Vec<StaticPoint>,
+    )> = Vec::new();
+    for cfg in todo {
+        if cached_setting(cfg).is_some() {
+            continue; // a config of the same limit earlier in the list
+        }
+        let key = cache_path(cfg, None);
+        let i = match done.iter().position(|(k, _, _)| *k == key) {
+            Some(i) => i,
+            None => {
+                done.push((key, training_envs(cfg)?, Vec::new()));
+                done.len() - 1
+            }
+        };
+        let (_, envs, known) = &mut done[i];
+        let (_, _, pts) = search_and_cache(cfg, envs, known, threads)?;
+        for p in pts {
+            if !known.contains(&p) {
+                known.push(p);
+            }
+        }
+    }
+    Ok(())
 }
 
 /// The row marked `chosen` in a search file (None if the file is not one).

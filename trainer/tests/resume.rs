@@ -162,3 +162,58 @@ fn resumes_bit_for_bit(
     }
     a
 }
+
+/// `warm_start::prepare` (what a study runs before its runs start) searches several limits in
+/// one process, sharing the settings already simulated, and gives each limit the same search
+/// file as searching it alone.
+#[test]
+fn prepared_warm_starts_equal_searches_done_alone() {
+    let root: PathBuf =
+        std::env::temp_dir().join(format!("wakesteer-warm-prepare-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&root);
+    let make = |cache: &std::path::Path, dmax: f64| {
+        let mut c = tiny_lagrangian(cache);
+        c.env.delta_max = wakesteer_trainer::config::DeltaMax::Pct(dmax);
+        c.train.warm_start_static_boxes = 2;
+        c.train.warm_start_static_grid_deg = [30.0, 15.0];
+        c
+    };
+    let (both, alone) = (root.join("both"), root.join("alone"));
+    // The boxes once, copied: the searches then differ only in what they share.
+    let _ = wakesteer_trainer::train::pool_box(&make(&both, 5.0), 1).unwrap();
+    let _ = wakesteer_trainer::train::pool_box(&make(&both, 5.0), 2).unwrap();
+    std::fs::create_dir_all(&alone).unwrap();
+    for e in std::fs::read_dir(&both).unwrap() {
+        let e = e.unwrap();
+        std::fs::copy(e.path(), alone.join(e.file_name())).unwrap();
+    }
+    wakesteer_trainer::warm_start::prepare(&[make(&both, 5.0), make(&both, 1.0)], 2).unwrap();
+    wakesteer_trainer::warm_start::prepare(&[make(&alone, 1.0)], 2).unwrap();
+    let searches = |d: &std::path::Path| -> Vec<(String, String)> {
+        let mut v: Vec<(String, String)> = std::fs::read_dir(d)
+            .unwrap()
+            .map(|e| e.unwrap())
+            .filter(|e| {
+                e.file_name()
+                    .to_string_lossy()
+                    .starts_with("warm-start-search-")
+            })
+            .map(|e| {
+                (
+                    e.file_name().to_string_lossy().into_owned(),
+                    std::fs::read_to_string(e.path()).unwrap(),
+                )
+            })
+            .collect();
+        v.sort();
+        v
+    };
+    let (b, a) = (searches(&both), searches(&alone));
+    assert_eq!(b.len(), 2, "one search per limit");
+    assert_eq!(a.len(), 1);
+    assert!(
+        b.contains(&a[0]),
+        "the 1 pp search differs when shared: {b:?} vs {a:?}"
+    );
+    let _ = std::fs::remove_dir_all(&root);
+}

@@ -173,6 +173,12 @@ pub fn run_all(out: &Path, exe: &Path, jobs: usize, threads: usize) -> Result<(u
     let skipped = runs.len() - pending.len();
     if !pending.is_empty() {
         prepare_boxes(&study, threads)?;
+        // Warm-start searches, once per Delta_max, before two runs could start the same one.
+        let cfgs = pending
+            .iter()
+            .map(|r| study.run_config(r, 1))
+            .collect::<Result<Vec<_>>>()?;
+        crate::warm_start::prepare(&cfgs, threads)?;
     }
     let per_task = (threads / jobs.max(1)).max(1);
     let pb = wakesteer_plot::progress::bar(pending.len() as u64, "study runs");

@@ -15,7 +15,7 @@
 
 use super::plan::Study;
 use crate::error::{IoAt, Result};
-use crate::static_yaw::{self, StaticPoint, StaticSearch};
+use crate::static_yaw::{self, StaticPoint};
 use crate::{eval, train};
 use std::fmt::Write as _;
 use std::path::Path;
@@ -51,13 +51,7 @@ pub fn deployable_static(out: &Path, threads: usize, compute: bool) -> Result<Ve
         return Ok(Vec::new());
     }
     let cfg = study.base()?;
-    let s = StaticSearch {
-        coarse_deg: study.static_coarse_deg,
-        fine_deg: study.static_fine_deg,
-        duration_s: study.duration_s,
-        analysis_from_s: study.analysis_from_s,
-        threads,
-    };
+    let s = study.static_search(threads);
     let envs = (0..TRAINING_BOXES.min(cfg.env.box_pool.max(1)))
         .map(|k| {
             Ok(eval::evaluation_env(
@@ -76,7 +70,7 @@ pub fn deployable_static(out: &Path, threads: usize, compute: bool) -> Result<Ve
         &s,
     )?;
     let search = out.join("static_training_boxes.csv");
-    std::fs::write(&search, points_csv(&pts)).at(&search)?;
+    std::fs::write(&search, super::orchestrate::static_csv(&pts)).at(&search)?;
     let eval_env = eval::evaluation_env(&cfg, train::pool_box(&cfg, study.eval_box_seed)?)?;
     let mut deployed = Vec::new();
     for l in limits {
@@ -110,18 +104,6 @@ pub fn deployable_static(out: &Path, threads: usize, compute: bool) -> Result<Ve
     }
     std::fs::write(&path, text).at(&path)?;
     Ok(deployed)
-}
-
-fn points_csv(pts: &[StaticPoint]) -> String {
-    let mut text = String::from("yaw0_deg,yaw1_deg,power_gain,delta_rainflow_pct\n");
-    for p in pts {
-        let _ = writeln!(
-            text,
-            "{},{},{:.6},{:.4}",
-            p.yaw0_deg, p.yaw1_deg, p.power_gain, p.delta_rainflow_pct
-        );
-    }
-    text
 }
 
 /// The deployable settings of a `static_deployed.csv` (none if missing or not one).

@@ -4,7 +4,7 @@
 
 use super::plan::{read_toml, write_toml, RunSpec, Study};
 use crate::error::{Error, IoAt, Result};
-use crate::static_yaw::{self, StaticPoint, StaticSearch};
+use crate::static_yaw::{self, StaticPoint};
 use crate::{eval, train};
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
@@ -259,6 +259,19 @@ pub fn read_static_csv(path: &Path) -> Vec<StaticPoint> {
         .unwrap_or_default()
 }
 
+/// Static-yaw points as a `static_yaw.csv` (what [`read_static_csv`] reads).
+pub fn static_csv(pts: &[StaticPoint]) -> String {
+    let mut text = String::from("yaw0_deg,yaw1_deg,power_gain,delta_rainflow_pct\n");
+    for p in pts {
+        let _ = writeln!(
+            text,
+            "{},{},{:.6},{:.4}",
+            p.yaw0_deg, p.yaw1_deg, p.power_gain, p.delta_rainflow_pct
+        );
+    }
+    text
+}
+
 /// The static-yaw reference on the evaluation box (cached in `<out>/static_yaw.csv`); with
 /// `compute` false only the cached points (none if there are none).
 pub fn static_reference(out: &Path, threads: usize, compute: bool) -> Result<Vec<StaticPoint>> {
@@ -275,13 +288,7 @@ pub fn static_reference(out: &Path, threads: usize, compute: bool) -> Result<Vec
     let turb = train::pool_box(&cfg, study.eval_box_seed)?;
     let env = eval::evaluation_env(&cfg, turb)?;
     let limits: Vec<Option<f64>> = study.delta_max.iter().map(|d| d.pct()).collect();
-    let s = StaticSearch {
-        coarse_deg: study.static_coarse_deg,
-        fine_deg: study.static_fine_deg,
-        duration_s: study.duration_s,
-        analysis_from_s: study.analysis_from_s,
-        threads,
-    };
+    let s = study.static_search(threads);
     let pts = static_yaw::search(
         &env,
         cfg.env.yaw_limit_deg,
@@ -289,14 +296,6 @@ pub fn static_reference(out: &Path, threads: usize, compute: bool) -> Result<Vec
         &limits,
         &s,
     )?;
-    let mut text = String::from("yaw0_deg,yaw1_deg,power_gain,delta_rainflow_pct\n");
-    for p in &pts {
-        let _ = writeln!(
-            text,
-            "{},{},{:.6},{:.4}",
-            p.yaw0_deg, p.yaw1_deg, p.power_gain, p.delta_rainflow_pct
-        );
-    }
-    std::fs::write(&path, text).at(&path)?;
+    std::fs::write(&path, static_csv(&pts)).at(&path)?;
     Ok(pts)
 }

@@ -94,6 +94,17 @@ pub fn parse_delta_max_list(s: &str) -> Result<Vec<DeltaMax>> {
 }
 
 impl Study {
+    /// The static-yaw search settings of this study's protocol, on `threads` threads.
+    pub fn static_search(&self, threads: usize) -> crate::static_yaw::StaticSearch {
+        crate::static_yaw::StaticSearch {
+            coarse_deg: self.static_coarse_deg,
+            fine_deg: self.static_fine_deg,
+            duration_s: self.duration_s,
+            analysis_from_s: self.analysis_from_s,
+            threads,
+        }
+    }
+
     /// A study of the config at `config_path` (read now; the plan keeps its text).
     pub fn new(
         config_path: &Path,

@@ -194,6 +194,9 @@ pub struct BenchReport {
     pub mkl_cbwr: String,
     /// Training throughput as configured.
     pub training: Throughput,
+    /// The same with `train.overlap_updates` the other way (the environments stepping while
+    /// the agents update, or not), measured right after.
+    pub training_other_loop: Throughput,
     /// Updates: (1 thread, configured threads) x (reward critics, with cost critics).
     pub updates: Vec<UpdateCost>,
     /// The PyTorch baseline at 1 thread and at the configured threads, or why not.
@@ -218,6 +221,9 @@ pub fn native_line(cfg: &Config, steps: usize) -> Result<String> {
 pub fn run(opts: &BenchOptions) -> Result<BenchReport> {
     let (cfg, _) = Config::load(&opts.config)?;
     let training = training_throughput(&cfg, opts.steps)?;
+    let mut other = cfg.clone();
+    other.train.overlap_updates = !cfg.train.overlap_updates;
+    let training_other_loop = training_throughput(&other, opts.steps)?;
     let agents = cfg.env.n_turbines;
     let threads = cfg.train.torch_threads.max(1) as usize;
     let mut thread_counts = vec![1];
@@ -273,6 +279,7 @@ pub fn run(opts: &BenchOptions) -> Result<BenchReport> {
         cfg,
         mkl_cbwr: std::env::var("MKL_CBWR").unwrap_or_else(|_| "(unset: native)".into()),
         training,
+        training_other_loop,
         updates,
         pytorch,
         native,
@@ -347,6 +354,17 @@ impl fmt::Display for BenchReport {
             100.0 * p.updating / w,
             100.0 * p.other / w,
             1e3 * p.updating / t.updates.max(1) as f64
+        )?;
+        let o = &self.training_other_loop;
+        writeln!(
+            f,
+            "  with train.overlap_updates = {} (environments {} the update): {:.1} environment steps/s ({:.2}x), projected {:.1} min; stepping beyond the update {:.1} % of its wall time",
+            !c.train.overlap_updates,
+            if c.train.overlap_updates { "stepping before" } else { "stepping during" },
+            o.steps_per_s,
+            o.steps_per_s / t.steps_per_s,
+            full / o.steps_per_s / 60.0,
+            100.0 * o.phase.stepping / o.wall_s.max(1e-9)
         )?;
         for u in &self.updates {
             writeln!(

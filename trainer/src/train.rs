@@ -7,6 +7,9 @@
 //! at resets bootstrap: done = 0) with the reward and cost of the constraint method
 //! (`objective.rs`), the Lagrange multiplier takes the measured cost (`lagrangian.rs`), then
 //! every agent does `updates_per_step` SAC updates (`sac.rs`, all agents batched).
+//! With `train.overlap_updates` the update runs while the environments step (on a thread
+//! of their own), from the buffer and multiplier as they were before the step: act ->
+//! (step | update) -> store -> log.
 
 use crate::best_probe::ProbeTracker;
 use crate::checkpoint;
@@ -73,7 +76,8 @@ pub fn train(cfg: &Config, config_text: &str, out: &Path, resume: bool) -> Resul
 pub struct PhaseSecs {
     /// The actors' forward passes and action draws.
     pub acting: f64,
-    /// Stepping the environments (both farms, DELs, reward).
+    /// Stepping the environments (both farms, DELs, reward); with `train.overlap_updates`,
+    /// only the time they took beyond the update that ran beside them.
     pub stepping: f64,
     /// Writing transitions into the replay buffers (and the multiplier's update).
     pub storing: f64,
@@ -471,8 +475,25 @@ pub fn train_steps(
         let acting = t.elapsed().as_secs_f64();
 
         let t = Instant::now();
-        let results = step_envs(&mut envs, &actions, threads, l.global_step)?;
-        let stepping = t.elapsed().as_secs_f64();
+        let (results, overlapped) = if cfg.train.overlap_updates {
+            // The environments step on a thread of their own while the agents update from
+            // the buffer as it was before this step (`train.overlap_updates`).
+            let at = l.global_step;
+            let (stepped, su) = std::thread::scope(|s| {
+                let h = s.spawn(|| step_envs(&mut envs, &actions, threads, at));
+                let su = update(cfg, &mut l, &mut losses);
+                (h.join().expect("env thread"), su)
+            });
+            (stepped?, Some(su))
+        } else {
+            (
+                step_envs(&mut envs, &actions, threads, l.global_step)?,
+                None,
+            )
+        };
+        // Overlapped: only the time the environments took beyond the update counts here.
+        let stepping =
+            (t.elapsed().as_secs_f64() - overlapped.map_or(0.0, |(s, u)| s + u)).max(0.0);
 
         let t = Instant::now();
         store(cfg, &mut l, &mut obs, &mut cost_before, &actions, &results);
@@ -481,7 +502,7 @@ pub fn train_steps(
             learning_clock = Some((Instant::now(), l.global_step, l.vector_step));
         }
 
-        let (sampling, updating) = update(cfg, &mut l, &mut losses);
+        let (sampling, updating) = overlapped.unwrap_or_else(|| update(cfg, &mut l, &mut losses));
 
         let t = Instant::now();
         let sps = l.global_step as f64 / start.elapsed().as_secs_f64();

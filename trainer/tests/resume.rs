@@ -72,6 +72,50 @@ fn critics_that_see_the_cost_train_and_resume_bit_for_bit() {
     let _ = std::fs::remove_dir_all(dir.parent().unwrap());
 }
 
+/// `train.overlap_updates` (the environments step while the agents update): a Lagrangian
+/// run trains, resumes bit for bit, gives the same bits with one or two worker threads, and
+/// is not the sequential loop's run (its updates see the buffer one vector step earlier).
+#[test]
+fn an_overlapped_run_resumes_bit_for_bit_and_ignores_the_thread_count() {
+    let _g = TORCH_RNG.lock().unwrap_or_else(|e| e.into_inner());
+    let overlapped = |cache: &std::path::Path| {
+        let mut c = tiny_lagrangian(cache);
+        c.train.overlap_updates = true;
+        c
+    };
+    let dir = resumes_bit_for_bit("overlap", overlapped);
+    let root = dir.parent().unwrap().to_path_buf();
+    let mut cfg = overlapped(&root.join("boxes"));
+    cfg.train.threads = 2;
+    cfg.train.torch_threads = 2;
+    let two = root.join("two-threads");
+    train_steps(&cfg, "tiny", &two, 30, false).unwrap();
+    assert_eq!(
+        std::fs::read(dir.join("policy.bin")).unwrap(),
+        std::fs::read(two.join("policy.bin")).unwrap(),
+        "the thread count changed an overlapped run"
+    );
+    assert_eq!(
+        metrics_without_throughput(&dir),
+        metrics_without_throughput(&two)
+    );
+    let sequential = root.join("sequential");
+    train_steps(
+        &tiny_lagrangian(&root.join("boxes")),
+        "tiny",
+        &sequential,
+        30,
+        false,
+    )
+    .unwrap();
+    assert_ne!(
+        metrics_without_throughput(&dir),
+        metrics_without_throughput(&sequential),
+        "the overlapped loop must be the one that ran"
+    );
+    let _ = std::fs::remove_dir_all(&root);
+}
+
 /// `train.warm_start_static_boxes`: the run searches static settings on its training boxes
 /// (never the evaluation box), starts its actors at the best one under the margin, writes
 /// the search to `warm_start.csv` and to the box cache (a second run with the same farm and

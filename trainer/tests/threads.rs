@@ -55,7 +55,7 @@ fn new_keys_at_their_defaults_train_the_same_bits() {
             "[train]\n",
             "[train]\nconstraint = \"penalty\"\npenalty_scale = 1.0\nyaw_travel_cost = 0.0\n\
              warm_start_static_boxes = 0\nwarm_start_static_margin = 0.9\n\
-             warm_start_static_grid_deg = [5.0, 1.0]\n"
+             warm_start_static_grid_deg = [5.0, 1.0]\noverlap_updates = false\n"
         )
     );
     let text = text.replace("[env]\n", "[env]\nyaw_deadband_deg = 0.0\n");

@@ -114,6 +114,14 @@ pub struct TrainConfig {
     /// study's reference search: 5 then 1).
     #[serde(skip_serializing_if = "is_five_one")]
     pub warm_start_static_grid_deg: [f64; 2],
+    /// Step the environments on their own thread while the agents update (`trainer/src/
+    /// train.rs`): each vector step's updates then sample the buffer as it was before that
+    /// step's transitions were stored (one vector step, 15 of up to 150,000 transitions,
+    /// later than in CleanRL's loop), and their multiplier is the previous step's. The order
+    /// of data and random draws stays fixed, so the result is still the same for any thread
+    /// count, but it is not the bits of the sequential loop (false, the default; the paper).
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub overlap_updates: bool,
 }
 
 fn is_five_one(v: &[f64; 2]) -> bool {
@@ -275,6 +283,7 @@ impl Default for TrainConfig {
             warm_start_static_boxes: 0,
             warm_start_static_margin: 0.9,
             warm_start_static_grid_deg: [5.0, 1.0],
+            overlap_updates: false,
         }
     }
 }

@@ -7,10 +7,18 @@ use pyo3::prelude::*;
 use pyo3::types::{PyByteArray, PyDict};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{mpsc, Arc, Condvar, Mutex};
+use std::time::{Duration, Instant};
 use wakesteer_env::config::Config;
 use wakesteer_env::env::{FarmEnv, StepResult};
 use wakesteer_env::episodes::Episodes;
 use wakesteer_export::runtime::OBS_DIM;
+
+/// How long a thread that has run out of work polls for more before it sleeps. Between two
+/// vector steps the calling thread spends only tens of microseconds in Python, so a worker
+/// that polls that long is already running when the next step arrives instead of waiting to
+/// be woken (on a virtual machine the idle virtual CPU has to be woken by the host): 3-4 %
+/// more steps per second with two environments on two cores (`docs/python.md`).
+const POLL_BEFORE_SLEEP: Duration = Duration::from_micros(500);
 
 /// One vector step: every environment stepped once, claimed one at a time by whichever
 /// thread is free (the calling one and the workers), so a worker the OS does not schedule
@@ -22,7 +30,10 @@ struct Job {
     n_agents: usize,
     next: AtomicUsize,
     results: Vec<Mutex<Option<Result<StepResult, String>>>>,
-    done: Mutex<usize>,
+    /// Environments stepped so far (polled by [`Job::wait`]; the lock and condition
+    /// variable only serve a waiter that has gone to sleep).
+    done: AtomicUsize,
+    sleep: Mutex<()>,
     all_done: Condvar,
 }
 
@@ -47,19 +58,29 @@ impl Job {
                 Err(_) => Err("an environment's lock is poisoned".to_string()),
             };
             *self.results[i].lock().expect("result slot") = Some(r);
-            let mut d = self.done.lock().expect("done count");
-            *d += 1;
-            if *d == self.envs.len() {
+            if self.done.fetch_add(1, Ordering::AcqRel) + 1 == self.envs.len() {
+                // Taking the lock orders this notification after a sleeping waiter's last
+                // check of `done`, so it cannot be lost.
+                let _g = self.sleep.lock().expect("wait lock");
                 self.all_done.notify_all();
             }
         }
     }
 
-    /// Wait until every environment has been stepped.
+    fn finished(&self) -> bool {
+        self.done.load(Ordering::Acquire) >= self.envs.len()
+    }
+
+    /// Wait until every environment has been stepped: poll for [`POLL_BEFORE_SLEEP`], then
+    /// sleep until the last one is done.
     fn wait(&self) {
-        let mut d = self.done.lock().expect("done count");
-        while *d < self.envs.len() {
-            d = self.all_done.wait(d).expect("done count");
+        let start = Instant::now();
+        while !self.finished() && start.elapsed() < POLL_BEFORE_SLEEP {
+            std::hint::spin_loop();
+        }
+        let mut g = self.sleep.lock().expect("wait lock");
+        while !self.finished() {
+            g = self.all_done.wait(g).expect("wait lock");
         }
     }
 }
@@ -75,9 +96,22 @@ impl Worker {
         let (tx, rx) = mpsc::channel::<Arc<Job>>();
         let handle = std::thread::Builder::new()
             .name(format!("wakesteer-vec-{k}"))
-            .spawn(move || {
-                while let Ok(job) = rx.recv() {
-                    job.work();
+            .spawn(move || loop {
+                // Poll for the next step for a while before sleeping on the channel.
+                let start = Instant::now();
+                let next = loop {
+                    match rx.try_recv() {
+                        Ok(job) => break Some(job),
+                        Err(mpsc::TryRecvError::Disconnected) => break None,
+                        Err(mpsc::TryRecvError::Empty) if start.elapsed() < POLL_BEFORE_SLEEP => {
+                            std::hint::spin_loop()
+                        }
+                        Err(mpsc::TryRecvError::Empty) => break rx.recv().ok(),
+                    }
+                };
+                match next {
+                    Some(job) => job.work(),
+                    None => return,
                 }
             })
             .expect("spawn a worker thread");
@@ -237,7 +271,8 @@ impl VectorEnv {
             n_agents: na,
             next: AtomicUsize::new(0),
             results: (0..self.n).map(|_| Mutex::new(None)).collect(),
-            done: Mutex::new(0),
+            done: AtomicUsize::new(0),
+            sleep: Mutex::new(()),
             all_done: Condvar::new(),
         });
         for w in &self.workers {

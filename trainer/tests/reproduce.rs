@@ -116,8 +116,40 @@ fn study_runs_skips_resumes_and_reports() {
         assert!((x.on_eval.power_gain - y.on_eval.power_gain).abs() < 1e-6);
         assert!((x.on_training.delta_rainflow_pct - y.on_training.delta_rainflow_pct).abs() < 1e-4);
     }
+    // The representatives on the further unseen boxes: none before they are evaluated, then
+    // two per Delta_max, into the representatives' run folders; once only.
+    let before = write_report(&a, &pts).unwrap();
+    let before = std::fs::read_to_string(&before).unwrap();
+    assert!(before.contains("Not evaluated yet"), "{before}");
+    assert_eq!(reproduce::evaluate_representatives(&a, false).unwrap(), 0);
+    assert_eq!(reproduce::evaluate_representatives(&a, true).unwrap(), 4);
+    assert_eq!(
+        reproduce::evaluate_representatives(&a, true).unwrap(),
+        0,
+        "cached"
+    );
     let report = write_report(&a, &pts).unwrap();
     let text = std::fs::read_to_string(&report).unwrap();
+    assert!(
+        text.contains("## The representatives on other unseen boxes"),
+        "{text}"
+    );
+    let evaluated: Vec<_> = std::fs::read_dir(a.join("runs"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|r| r.join("eval-box1001/summary.toml").exists())
+        .collect();
+    assert_eq!(evaluated.len(), 2, "one representative per Delta_max");
+    for r in &evaluated {
+        assert!(r.join("eval-box1002/summary.toml").exists());
+        let name = r.file_name().unwrap().to_string_lossy().to_string();
+        assert!(text.contains(&format!("| {name} | 1001 |")), "{text}");
+        assert!(
+            text.contains(&format!("| {name} | 1000 (the study's) |")),
+            "{text}"
+        );
+    }
+    assert!(!text.contains("Not evaluated yet"), "{text}");
     assert!(text.contains("Deployable reference"), "{text}");
     assert!(
         text.contains("| 20 | 2 |") && text.contains("| none | 2 |"),

@@ -19,7 +19,8 @@
 //! child processes, the lock, the static-yaw reference), [`deployable`] (the static
 //! setting chosen on training boxes, run on the evaluation box), [`results`] (the report as a value,
 //! read from the run folders), [`render`] (the report's Markdown and `runs.csv`),
-//! [`figures`] (its PNGs), [`findings`] (the paper's findings checked), [`ablation`] (one row per run folder, `--ablation`) and
+//! [`figures`] (its PNGs), [`findings`] (the paper's findings checked), [`other_boxes`] (the representatives on
+//! further unseen boxes), [`ablation`] (one row per run folder, `--ablation`) and
 //! [`slurm`] (the job-array script).
 
 pub mod ablation;
@@ -27,6 +28,7 @@ pub mod deployable;
 pub mod figures;
 pub mod findings;
 pub mod orchestrate;
+pub mod other_boxes;
 pub mod plan;
 pub mod render;
 pub mod results;
@@ -39,6 +41,7 @@ pub use orchestrate::{
     prepare_boxes, run_all, run_finished, run_task, static_reference, StudyLock, TaskOutcome,
     Trained,
 };
+pub use other_boxes::evaluate_representatives;
 pub use plan::{delta_label, parse_delta_max_list, parse_seeds, RunSpec, Study};
 pub use render::write_report;
 pub use results::{gather, representative, LambdaTrace, Report, RunResult};

@@ -79,6 +79,7 @@ pub fn markdown(rep: &Report) -> Result<String> {
     header(rep, &mut md);
     results_table(rep, &mut md)?;
     yaw_section(rep, &mut md);
+    super::other_boxes::section(rep, &mut md);
     lambda_section(rep, &mut md);
     figures_section(rep, &mut md);
     findings(rep, &mut md);

@@ -43,8 +43,9 @@ pub struct ReproduceArgs {
     /// Skip the static-yaw reference search.
     #[arg(long)]
     no_static: bool,
-    /// With --report-only: also run the static-yaw search if it is not cached (it needs no
-    /// training runs; the full study runs it after the last run).
+    /// With --report-only: also run the static-yaw search and evaluate the representatives
+    /// on the further unseen boxes where they are not cached (the full study does both
+    /// after its last run).
     #[arg(long)]
     with_static: bool,
     /// Ablation table instead of a study: finished run folders (or study folders, for all
@@ -121,6 +122,8 @@ impl ReproduceArgs {
         }
         let pts = reproduce::static_reference(&out, threads, !report_only || with_static)?;
         reproduce::deployable_static(&out, threads, !report_only || with_static)?;
+        // The representatives on further unseen boxes (cached in their run folders).
+        reproduce::evaluate_representatives(&out, !report_only || with_static)?;
         let report = reproduce::write_report(&out, &pts)?;
         println!("wrote {}", report.display());
         Ok(())

@@ -13,7 +13,7 @@ pub mod trace;
 pub mod write;
 
 pub use aligned::AlignedBytes;
-pub use read::{single_turbine_blob, spec_of};
+pub use read::{single_turbine_blob, spec_of, with_yaw_deadband};
 pub use summary::summary;
 pub use wakesteer_runtime as runtime;
 pub use wakesteer_runtime::blob::{ActionMode, BlobHeader, Provenance};

@@ -1,6 +1,7 @@
 //! A parsed blob back into plain arrays ([`PolicySpec`]), and the per-turbine blob a single
 //! turbine controller needs: only its own actor, with the farm's header (which records the
-//! farm size; the actor record keeps the turbine index).
+//! farm size; the actor record keeps the turbine index), and the same policy with another
+//! yaw dead band (a commissioning setting: the actors are unchanged).
 
 use crate::{build_blob, ActorSpec, ExportError, LayerSpec, PolicySpec};
 use wakesteer_runtime::Policy;
@@ -52,6 +53,16 @@ pub fn single_turbine_blob(policy: &Policy<'_>, turbine: u8) -> Result<Vec<u8>, 
     build_blob(&spec)
 }
 
+/// The same policy with the runtime's yaw dead band set to `deg` (header field
+/// `yaw_deadband_deg`, format v2): the actors and every other header field stay as they are,
+/// so an operator can widen the band at commissioning without retraining. The header checks
+/// of [`build_blob`] apply (finite, >= 0, below the widest target change).
+pub fn with_yaw_deadband(policy: &Policy<'_>, deg: f32) -> Result<Vec<u8>, ExportError> {
+    let mut spec = spec_of(policy);
+    spec.header.yaw_deadband_deg = deg;
+    build_blob(&spec)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -92,5 +103,46 @@ mod tests {
         }
         assert!(single_turbine_blob(&p, 7).is_err());
         assert!(one.len() < full.len() / 2);
+    }
+
+    #[test]
+    fn a_wider_dead_band_keeps_the_actors_and_moves_the_yaw_less() {
+        let full = build_blob(&synthetic::synthetic_policy(3, 3, &[13, 7])).unwrap();
+        let a = AlignedBytes::new(&full);
+        let p = Policy::from_bytes(a.as_bytes()).unwrap();
+        assert_eq!(p.header().yaw_deadband_deg, 0.0);
+        assert_eq!(
+            with_yaw_deadband(&p, 0.0).unwrap(),
+            full,
+            "band 0 is the same blob"
+        );
+        let wide = with_yaw_deadband(&p, 2.0).unwrap();
+        let b = AlignedBytes::new(&wide);
+        let q = Policy::from_bytes(b.as_bytes()).unwrap();
+        assert_eq!(q.header().yaw_deadband_deg, 2.0);
+        assert_eq!(spec_of(&q).actors, spec_of(&p).actors);
+        // The same gusty trace: the banded command moves less often than the bare one.
+        let moves = |policy: &Policy<'_>| {
+            let mut c = Controller::new(policy, 0).unwrap();
+            let mut last = c.command_deg();
+            let mut n = 0;
+            for k in 0..400 {
+                let s = ScadaSample {
+                    wind_speed_ms: 8.0 + ((k * 7) % 13) as f32 * 0.4,
+                    wind_direction_deg: 262.0 + ((k * 5) % 17) as f32,
+                    yaw_offset_deg: c.command_deg(),
+                };
+                let cmd = c.step(&s).yaw_offset_deg;
+                if cmd != last {
+                    n += 1;
+                }
+                last = cmd;
+            }
+            n
+        };
+        assert!(moves(&q) < moves(&p), "{} >= {}", moves(&q), moves(&p));
+        for bad in [f32::NAN, -1.0, f32::INFINITY] {
+            assert!(with_yaw_deadband(&p, bad).is_err(), "band {bad}");
+        }
     }
 }

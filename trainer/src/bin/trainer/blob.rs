@@ -26,6 +26,10 @@ pub struct ExportArgs {
     /// records the farm size). Default: every actor.
     #[arg(long)]
     turbine: Option<u8>,
+    /// The runtime's yaw dead band to write into the header, deg (a commissioning setting:
+    /// the actors are unchanged). Default: the run's (`env.yaw_deadband_deg`).
+    #[arg(long)]
+    yaw_deadband_deg: Option<f32>,
 }
 
 impl ExportArgs {
@@ -36,6 +40,7 @@ impl ExportArgs {
             seed,
             out,
             turbine,
+            yaw_deadband_deg,
         } = self;
         let (full, from) = if is_synthetic {
             let spec = synthetic::paper_synthetic_policy(seed);
@@ -53,6 +58,15 @@ impl ExportArgs {
                 let aligned = AlignedBytes::new(&full);
                 let policy = Policy::from_bytes(aligned.as_bytes())?;
                 wakesteer_export::single_turbine_blob(&policy, t)?
+            }
+        };
+        let blob = match yaw_deadband_deg {
+            None => blob,
+            Some(deg) => {
+                let aligned = AlignedBytes::new(&blob);
+                let policy = Policy::from_bytes(aligned.as_bytes())?;
+                wakesteer_export::with_yaw_deadband(&policy, deg)
+                    .with_context(|| format!("--yaw-deadband-deg {deg}"))?
             }
         };
         std::fs::write(&out, &blob).with_context(|| format!("cannot write {}", out.display()))?;

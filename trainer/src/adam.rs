@@ -62,9 +62,7 @@ impl Adam {
                 }
                 let _ = m.lerp_(&g, 1.0 - Self::B1);
                 let _ = v.lerp_(&g.square(), 1.0 - Self::B2);
-                let mut denom = v.sqrt();
-                let _ = denom.g_add_scalar_(Self::EPS * c2_sqrt);
-                let _ = denom.g_div_scalar_(scale);
+                let denom = denominator(v, Self::EPS * c2_sqrt, scale);
                 let _ = x.addcdiv_(&*m, &denom);
             }
         });
@@ -78,5 +76,53 @@ impl Adam {
             out.push((format!("adam_v.{n}"), self.v[i].shallow_clone()));
         }
         out
+    }
+}
+
+/// `(sqrt(v) + eps_c2) / scale`, with the square root taken of max(v, f32::MIN_POSITIVE):
+/// MKL's sqrt takes a slow path for denormals (8x slower on them here, and Adam's v decays
+/// into them where a gradient stays near 0), and the clamp changes no result: the square
+/// root of anything below MIN_POSITIVE is below 1.1e-19, which vanishes in f32 when added to
+/// eps sqrt(c2) >= 1e-8 sqrt(1 - 0.999) = 3.2e-10.
+fn denominator(v: &Tensor, eps_c2: f64, scale: f64) -> Tensor {
+    let mut denom = v.clamp_min(f32::MIN_POSITIVE as f64);
+    let _ = denom.sqrt_();
+    let _ = denom.g_add_scalar_(eps_c2);
+    let _ = denom.g_div_scalar_(scale);
+    denom
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use tch::Kind;
+
+    #[test]
+    fn clamping_v_before_the_square_root_changes_no_denominator() {
+        let mut values = vec![
+            0.0f32,
+            f32::MIN_POSITIVE,
+            1e-45,
+            1e-40,
+            1e-39,
+            1e-30,
+            0.25,
+            3.0,
+        ];
+        values.extend((0..2000).map(|i| f32::from_bits(i * 4096 + 1)));
+        let v = Tensor::from_slice(&values);
+        for t in [1, 2, 10, 1000, 1_000_000] {
+            let c2_sqrt = (1.0f64 - Adam::B2.powi(t)).sqrt();
+            let eps_c2 = Adam::EPS * c2_sqrt;
+            let scale = -1e-3 * c2_sqrt / (1.0 - Adam::B1.powi(t));
+            let plain = (v.sqrt() + eps_c2) / scale;
+            let clamped = denominator(&v, eps_c2, scale);
+            let bits = |x: &Tensor| -> Vec<u32> {
+                let mut out = vec![0f32; values.len()];
+                x.to_kind(Kind::Float).copy_data(&mut out, values.len());
+                out.into_iter().map(f32::to_bits).collect()
+            };
+            assert_eq!(bits(&plain), bits(&clamped), "step {t}");
+        }
     }
 }

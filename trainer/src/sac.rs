@@ -50,15 +50,47 @@ impl GroupLinear {
 
     /// `x [G, B, in] -> [G, B, out]`.
     fn forward(&self, x: &Tensor) -> Tensor {
-        self.b.baddbmm(x, &self.w, 1.0, 1.0)
+        Self::affine(x, &self.w, &self.b)
     }
 
     /// Forward with the weights treated as constants: gradients reach `x` only. The actor
     /// loss needs dQ/da, never the critics' weight gradients (CleanRL computes and discards
     /// them), so this saves a third of the actor phase's arithmetic and changes no result.
     fn forward_frozen(&self, x: &Tensor) -> Tensor {
-        self.b.detach().baddbmm(x, &self.w.detach(), 1.0, 1.0)
+        Self::affine(x, &self.w.detach(), &self.b.detach())
     }
+
+    /// `b + x w`, per group. A head with one or two outputs (the critics' Q, the actor's
+    /// mean and log-std) is a weighted sum over the hidden units, computed element-wise:
+    /// MKL's batched product with N <= 2 (and its backward, an outer product with K <= 2)
+    /// runs at 2-5 GFLOP/s here, 6-10 times slower than the same sums done element-wise
+    /// (`docs/trainer.md`, "Where the time goes").
+    fn affine(x: &Tensor, w: &Tensor, b: &Tensor) -> Tensor {
+        let outputs = w.size()[2];
+        if outputs <= Self::NARROW {
+            let columns: Vec<Tensor> = (0..outputs)
+                .map(|o| {
+                    // [G, B, in] * [G, 1, in] summed over `in` -> [G, B, 1]
+                    (x * w.narrow(2, o, 1).transpose(1, 2)).sum_dim_intlist(
+                        [2i64].as_slice(),
+                        true,
+                        Kind::Float,
+                    )
+                })
+                .collect();
+            let y = if outputs == 1 {
+                columns.into_iter().next().expect("one column")
+            } else {
+                Tensor::cat(&columns, 2)
+            };
+            y + b
+        } else {
+            b.baddbmm(x, w, 1.0, 1.0)
+        }
+    }
+
+    /// Widest layer computed element-wise by [`GroupLinear::affine`].
+    const NARROW: i64 = 2;
 }
 
 /// A stack of group-linear layers with ReLU between them (none after the last).

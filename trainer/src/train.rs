@@ -228,7 +228,8 @@ fn step_envs(
             .collect();
         handles
             .into_iter()
-            .map(|h| h.join().expect("env thread"))
+            // A worker that panicked re-raises its own panic here, message and all.
+            .map(|h| h.join().unwrap_or_else(|p| std::panic::resume_unwind(p)))
             .collect::<Result<Vec<Vec<_>>, _>>()
     })
     .map_err(|source| Error::Env {
@@ -482,7 +483,8 @@ pub fn train_steps(
             let (stepped, su) = std::thread::scope(|s| {
                 let h = s.spawn(|| step_envs(&mut envs, &actions, threads, at));
                 let su = update(cfg, &mut l, &mut losses);
-                (h.join().expect("env thread"), su)
+                let stepped = h.join().unwrap_or_else(|p| std::panic::resume_unwind(p));
+                (stepped, su)
             });
             (stepped?, Some(su))
         } else {

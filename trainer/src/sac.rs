@@ -151,12 +151,18 @@ impl GroupMlp {
 pub struct Actors {
     /// obs -> hidden -> hidden -> 2.
     pub net: GroupMlp,
+    /// `[1, 1, obs]`, 0 at the observation features the actors ignore, 1 elsewhere (None:
+    /// they read every feature). See [`Agents::ignore_actor_inputs`].
+    input_mask: Option<Tensor>,
 }
 
 impl Actors {
     /// (mean, log_std) of the pre-squash Gaussian, each `[N, B, 1]`, for `obs [N, B, obs]`.
     pub fn dist(&self, obs: &Tensor) -> (Tensor, Tensor) {
-        let out = self.net.run(obs, false);
+        let out = match &self.input_mask {
+            Some(mask) => self.net.run(&(obs * mask), false),
+            None => self.net.run(obs, false),
+        };
         let mean = out.narrow(2, 0, 1);
         let log_std = out.narrow(2, 1, 1).tanh();
         let log_std = LOG_STD_MIN + 0.5 * (LOG_STD_MAX - LOG_STD_MIN) * (log_std + 1.0);
@@ -267,6 +273,7 @@ impl Agents {
         let k = if cost_critics { 4 } else { 2 };
         let actors = Actors {
             net: GroupMlp::new(n, &[obs_dim, h, h, 2]),
+            input_mask: None,
         };
         let critics = GroupMlp::new(n * k, &[critic_obs_dim + ACTION_DIM, h, h, 1]);
         let mut critics_target = GroupMlp::new(n * k, &[critic_obs_dim + ACTION_DIM, h, h, 1]);
@@ -330,6 +337,30 @@ impl Agents {
             let _ = head.w.narrow(2, 0, 1).zero_();
             head.b.narrow(2, 0, 1).view([self.n, 1]).copy_(&mean);
         });
+        Ok(())
+    }
+
+    /// The actors ignore the observation features `features` (indices): those inputs are
+    /// masked out of every actor forward pass, and their first-layer weights are zeroed, so
+    /// their gradients are exactly 0 and Adam leaves them at 0: the exported actor gives the
+    /// same action whatever those features read (`train.actor_observes_yaw = false`). The
+    /// critics keep reading them. Call before training (a checkpoint restores zeros).
+    pub fn ignore_actor_inputs(&mut self, features: &[i64]) -> Result<()> {
+        let first = &self.actors.net.layers[0];
+        let inputs = first.w.size()[1];
+        if let Some(&f) = features.iter().find(|&&f| f < 0 || f >= inputs) {
+            return Err(Error::Config(format!(
+                "the actors have {inputs} inputs; cannot ignore feature {f}"
+            )));
+        }
+        let mut mask = vec![1f32; inputs as usize];
+        tch::no_grad(|| {
+            for &f in features {
+                mask[f as usize] = 0.0;
+                let _ = first.w.narrow(1, f, 1).zero_();
+            }
+        });
+        self.actors.input_mask = Some(Tensor::from_slice(&mask).view([1, 1, inputs]));
         Ok(())
     }
 

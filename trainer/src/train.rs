@@ -65,6 +65,11 @@ fn write_policy(cfg: &Config, agents: &Agents, steps: usize, path: &Path) -> Res
     std::fs::write(path, blob).at(path)
 }
 
+/// The observation features that are the turbine's own yaw: the yaw offset and its sliding
+/// mean (`[ws, mean ws, wd, mean wd, yaw, mean yaw]`), which `train.actor_observes_yaw =
+/// false` hides from the actors.
+pub const YAW_FEATURES: [i64; 2] = [4, 5];
+
 /// Train; writes `metrics.csv`, `config.toml`, `checkpoint/` and `policy.bin` into `out`.
 /// With `resume`, continues from `out/checkpoint` (the state at the last reset boundary).
 pub fn train(cfg: &Config, config_text: &str, out: &Path, resume: bool) -> Result<PathBuf> {
@@ -401,6 +406,9 @@ pub fn train_steps(
         agents.set_cost_gamma(cfg.lagrangian.cost_gamma);
     }
     let ckpt = out.join("checkpoint");
+    if !cfg.train.actor_observes_yaw {
+        agents.ignore_actor_inputs(&YAW_FEATURES)?;
+    }
     let resuming = resume && ckpt.join("state.toml").exists();
     // A resumed run's actors come from its checkpoint: no search again.
     if !resuming {

@@ -295,3 +295,78 @@ fn a_warm_start_makes_every_deterministic_action_the_given_setting() {
     assert!(sac.warm_start(&[0.1, f64::NAN, 0.0]).is_err());
     assert!(sac.warm_start(&[0.1, 0.2]).is_err());
 }
+
+/// `ignore_actor_inputs` (`train.actor_observes_yaw = false`): after updates on data whose
+/// yaw features vary, the actors' weights on those features are still exactly zero and the
+/// exported blob commands the same action whatever yaw the turbine reports, while the other
+/// features still move the action.
+#[test]
+fn actors_that_ignore_their_yaw_stay_blind_to_it_through_training_and_export() {
+    let _g = TORCH_RNG.lock().unwrap_or_else(|e| e.into_inner());
+    tch::set_num_threads(1);
+    tch::manual_seed(4);
+    let mut a = Agents::new(&small_cfg(), 2, 6, false).unwrap();
+    assert!(
+        a.ignore_actor_inputs(&[6]).is_err(),
+        "feature 6 of 6 is refused"
+    );
+    a.ignore_actor_inputs(&wakesteer_trainer::train::YAW_FEATURES)
+        .unwrap();
+    let o = (tch::Kind::Float, tch::Device::Cpu);
+    for _ in 0..6 {
+        let obs = Tensor::rand([2, 64, 6], o) * 2.0 - 1.0;
+        // The reward depends on the yaw features: an actor that saw them would learn them.
+        let rewards = obs.narrow(2, 4, 1).shallow_clone();
+        let b = wakesteer_trainer::replay::Batch {
+            next_obs: Tensor::rand([2, 64, 6], o) * 2.0 - 1.0,
+            obs,
+            actions: Tensor::rand([2, 64, 1], o) * 2.0 - 1.0,
+            rewards,
+            costs: None,
+            dones: Tensor::zeros([2, 64, 1], o),
+            critic_obs: None,
+        };
+        a.update(&b, 0.0);
+    }
+    let actors: Vec<ActorSpec> = (0..2)
+        .map(|i| {
+            let layers = a.export_layers(i);
+            let first = &layers[0];
+            for out in 0..first.outputs {
+                for f in wakesteer_trainer::train::YAW_FEATURES {
+                    assert_eq!(first.weights[out * first.inputs + f as usize], 0.0);
+                }
+            }
+            ActorSpec {
+                turbine: i as u8,
+                layers,
+            }
+        })
+        .collect();
+    let blob = build_blob(&PolicySpec {
+        header: paper_header(
+            2,
+            10,
+            Provenance {
+                source: wakesteer_export::Source::Trained,
+                config_hash: 0,
+                seed: 4,
+                train_steps: 0,
+                delta_max_pct: None,
+            },
+        ),
+        actors,
+    })
+    .unwrap();
+    let blob = AlignedBytes::new(&blob);
+    let policy = Policy::from_bytes(blob.as_bytes()).unwrap();
+    let act = |x: [f32; 6]| -> Vec<u32> {
+        (0..2)
+            .map(|i| policy.actor(i).unwrap().forward(&x).to_bits())
+            .collect()
+    };
+    let base = act([0.3, -0.2, 0.1, 0.4, 0.0, 0.0]);
+    assert_eq!(base, act([0.3, -0.2, 0.1, 0.4, 0.9, -0.7]));
+    assert_eq!(base, act([0.3, -0.2, 0.1, 0.4, -1.0, 1.0]));
+    assert_ne!(base, act([-0.8, 0.6, 0.1, 0.4, 0.0, 0.0]));
+}

@@ -122,6 +122,15 @@ pub struct TrainConfig {
     /// count, but it is not the bits of the sequential loop (false, the default; the paper).
     #[serde(skip_serializing_if = "std::ops::Not::not")]
     pub overlap_updates: bool,
+    /// Whether the actors read their turbine's yaw (observation features 5 and 6: the yaw
+    /// offset and its sliding mean). false: those inputs are masked out of every actor
+    /// forward pass and their first-layer weights are zero from the start (so they stay
+    /// zero, and the exported blob ignores whatever yaw the turbine reports): the policy's
+    /// target is a function of the wind alone, as a wake-steering lookup table is, with no
+    /// feedback loop through its own yaw (the limit cycle of `reports/pilots/README.md`).
+    /// The critics still read the yaw. true (the default): the paper's actors.
+    #[serde(skip_serializing_if = "crate::config::is_true")]
+    pub actor_observes_yaw: bool,
 }
 
 fn is_five_one(v: &[f64; 2]) -> bool {
@@ -284,6 +293,7 @@ impl Default for TrainConfig {
             warm_start_static_margin: 0.9,
             warm_start_static_grid_deg: [5.0, 1.0],
             overlap_updates: false,
+            actor_observes_yaw: true,
         }
     }
 }

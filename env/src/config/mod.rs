@@ -23,6 +23,10 @@ pub(crate) fn is_zero(x: &f64) -> bool {
     *x == 0.0
 }
 
+pub(crate) fn is_true(x: &bool) -> bool {
+    *x
+}
+
 pub(crate) fn is_zero_usize(x: &usize) -> bool {
     *x == 0
 }

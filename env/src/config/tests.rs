@@ -173,6 +173,7 @@ fn values_that_mean_nothing_are_refused_by_key() {
         "quick.toml",
         "grid9.toml",
         "paper-lagrangian.toml",
+        "paper-lagrangian-blind-yaw.toml",
         "ablation/lagrangian-no-yaw-term.toml",
         "ablation/penalty-power-units.toml",
     ] {

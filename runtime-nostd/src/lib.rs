@@ -30,7 +30,7 @@ pub use actor::{Activation, ActorView, LayerView};
 pub use blob::{BlobError, BlobHeader, Policy, FORMAT_V1, FORMAT_V2, FORMAT_VERSION, MAGIC};
 pub use controller::{Controller, ControllerError, ScadaSample, Status, YawCommand};
 pub use kind::{BlobKind, Source};
-pub use observation::{ObsRange, ObservationWindows, OBS_DIM};
+pub use observation::{ObsRange, ObservationWindows, OBS_DIM, YAW_FEATURES};
 pub use yaw_deadband::YawDeadBand;
 
 /// Largest layer width the runtime is compiled for (the paper's actor is 6-256-256-1).

@@ -16,6 +16,10 @@ use serde::{Deserialize, Serialize};
 /// Number of observation features per agent.
 pub const OBS_DIM: usize = 6;
 
+/// Where the turbine's own yaw sits in the observation [`ObservationWindows::push`] builds
+/// (`[ws, mean ws, wd, mean wd, yaw, mean yaw]`): the yaw offset and its sliding mean.
+pub const YAW_FEATURES: [usize; 2] = [4, 5];
+
 /// Linear map of a physical range `[lo, hi]` onto [-1, 1], clamped.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ObsRange {

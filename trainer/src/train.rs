@@ -65,10 +65,13 @@ fn write_policy(cfg: &Config, agents: &Agents, steps: usize, path: &Path) -> Res
     std::fs::write(path, blob).at(path)
 }
 
-/// The observation features that are the turbine's own yaw: the yaw offset and its sliding
-/// mean (`[ws, mean ws, wd, mean wd, yaw, mean yaw]`), which `train.actor_observes_yaw =
-/// false` hides from the actors.
-pub const YAW_FEATURES: [i64; 2] = [4, 5];
+/// The observation features that are the turbine's own yaw (the runtime's
+/// [`wakesteer_export::runtime::YAW_FEATURES`], as tensor indices), which
+/// `train.actor_observes_yaw = false` hides from the actors.
+pub const YAW_FEATURES: [i64; 2] = [
+    wakesteer_export::runtime::YAW_FEATURES[0] as i64,
+    wakesteer_export::runtime::YAW_FEATURES[1] as i64,
+];
 
 /// Train; writes `metrics.csv`, `config.toml`, `checkpoint/` and `policy.bin` into `out`.
 /// With `resume`, continues from `out/checkpoint` (the state at the last reset boundary).

@@ -128,6 +128,43 @@ impl From<std::io::Error> for BoxError {
     }
 }
 
+/// f32 values per 64-byte cache line.
+const FLOATS_PER_LINE: usize = 16;
+
+/// Periodic wrap of a grid coordinate (in cells) onto `n` points: the lower index, the upper
+/// one and the weight of the upper one. Floor without a libm call (baseline x86-64 has no
+/// roundsd; fmod and integer modulo are slow on this hot path): truncate, then fix negatives.
+#[inline]
+fn wrap(v: f64, n: usize) -> (usize, usize, f32) {
+    let nf = n as f64;
+    let q = v / nf;
+    let mut fl = q as i64 as f64;
+    if fl > q {
+        fl -= 1.0;
+    }
+    let w = v - nf * fl;
+    let i = (w as usize).min(n - 1);
+    let j = if i + 1 == n { 0 } else { i + 1 };
+    (i, j, (w - i as f64) as f32)
+}
+
+/// Ask for the cache line holding `d[k]` (nothing when `k` is out of range).
+#[inline]
+fn prefetch_line(d: &[f32], k: usize) {
+    #[cfg(target_arch = "x86_64")]
+    if let Some(v) = d.get(k) {
+        // SAFETY: a prefetch only hints the cache and never faults; the pointer is to a live
+        // element anyway.
+        unsafe {
+            std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(
+                (v as *const f32).cast::<i8>(),
+            )
+        };
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = (d, k);
+}
+
 const MAGIC: &[u8; 4] = b"WSTB";
 /// Version 1: `[x][y][z][u, v, w]` f32 payload.
 const VERSION: u32 = 1;
@@ -199,24 +236,59 @@ impl TurbulenceBox {
         std::array::from_fn(|c| (s2[c] / n - (s[c] / n).powi(2)).max(0.0).sqrt())
     }
 
+    /// Start loading the cache lines that [`TurbulenceBox::sample`] and
+    /// [`TurbulenceBox::sample_uvw`] at (x, y, z) will read, without waiting for them and
+    /// without changing any value. A box is hundreds of MB, so a sample is one or two misses
+    /// to DRAM (and its page walk): a caller that knows where it samples next asks early.
+    #[inline]
+    pub fn prefetch(&self, x: f64, y: f64, z: f64) {
+        let (i, _) = self.corners(x, y, z);
+        let d = self.data();
+        for k in i {
+            prefetch_line(d, 3 * k);
+        }
+    }
+
+    /// [`TurbulenceBox::prefetch`] for every sample in the window `y_m` x `z_m` (box
+    /// coordinates, m, low to high) of the plane `x_m`: a rotor's points, one request per
+    /// cache line instead of one per point.
+    pub fn prefetch_window(&self, x_m: f64, y_m: (f64, f64), z_m: (f64, f64)) {
+        let g = &self.grid;
+        let (ix, jx, _) = wrap(x_m / g.dx, g.nx);
+        let first = |v: f64, d: f64| (v / d).floor() as i64;
+        let (y0, y1) = (first(y_m.0, g.dy), first(y_m.1, g.dy) + 1);
+        let (z0, z1) = (first(z_m.0, g.dz), first(z_m.1, g.dz) + 1);
+        if y1 - y0 > g.ny as i64 || z1 - z0 >= g.nz as i64 || y1 < y0 || z1 < z0 {
+            return;
+        }
+        let (ny, nz) = (g.ny as i64, g.nz as i64);
+        let d = self.data();
+        for a in [ix, jx] {
+            for b in y0..=y1 {
+                let row = (a * g.ny + b.rem_euclid(ny) as usize) * g.nz;
+                // The z run, split where it wraps through the top of the box.
+                let (c0, c1) = (z0.rem_euclid(nz) as usize, z1.rem_euclid(nz) as usize);
+                let runs = if c0 <= c1 {
+                    [Some((c0, c1)), None]
+                } else {
+                    [Some((c0, g.nz - 1)), Some((0, c1))]
+                };
+                for (lo, hi) in runs.into_iter().flatten() {
+                    let (lo, hi) = (3 * (row + lo), 3 * (row + hi) + 2);
+                    let mut k = lo;
+                    while k <= hi {
+                        prefetch_line(d, k);
+                        k += FLOATS_PER_LINE;
+                    }
+                    prefetch_line(d, hi);
+                }
+            }
+        }
+    }
+
     #[inline]
     fn corners(&self, x: f64, y: f64, z: f64) -> ([usize; 8], [f32; 8]) {
         let g = &self.grid;
-        // Periodic wrap with floor (fmod and integer modulo are slow on this hot path).
-        let wrap = |v: f64, n: usize| {
-            let nf = n as f64;
-            // floor without a libm call (baseline x86-64 has no roundsd): truncate, then fix
-            // negatives.
-            let q = v / nf;
-            let mut fl = q as i64 as f64;
-            if fl > q {
-                fl -= 1.0;
-            }
-            let w = v - nf * fl;
-            let i = (w as usize).min(n - 1);
-            let j = if i + 1 == n { 0 } else { i + 1 };
-            (i, j, (w - i as f64) as f32)
-        };
         let (ix, jx, tx) = wrap(x / g.dx, g.nx);
         let (iy, jy, ty) = wrap(y / g.dy, g.ny);
         let (iz, jz, tz) = wrap(z / g.dz, g.nz);

@@ -118,3 +118,54 @@ fn tempdir(tag: &str) -> std::path::PathBuf {
     std::fs::create_dir_all(&d).unwrap();
     d
 }
+
+/// Prefetching reads nothing: anywhere, even outside the box, across its periodic edges, in
+/// windows larger than the box or at non-finite coordinates, it neither panics nor changes
+/// a sample.
+#[test]
+fn prefetching_changes_no_sample_anywhere() {
+    let b = spec().generate(3);
+    let g = *b.grid();
+    let points = [
+        (0.0, 0.0, 0.0),
+        (-1.5 * g.dx, -2.5 * g.dy, -0.5 * g.dz),
+        (
+            g.nx as f64 * g.dx - 0.1,
+            g.ny as f64 * g.dy - 0.1,
+            g.nz as f64 * g.dz - 0.1,
+        ),
+        (1e9, -1e9, 3e7),
+    ];
+    let before: Vec<[f64; 3]> = points
+        .iter()
+        .map(|&(x, y, z)| b.sample_uvw(x, y, z))
+        .collect();
+    for &(x, y, z) in &points {
+        b.prefetch(x, y, z);
+        b.prefetch_window(x, (y - 50.0, y + 50.0), (z - 50.0, z + 50.0));
+        // Wraps through the top and bottom of the box in z, and through its sides in y.
+        b.prefetch_window(x, (y - 9.0, y + 30.0), (z - 7.0, z + 12.0));
+        b.prefetch_window(x, (y - 1e6, y + 1e6), (z - 1e6, z + 1e6));
+        b.prefetch_window(x, (y + 5.0, y - 5.0), (z, z));
+    }
+    for v in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        b.prefetch(v, v, v);
+        b.prefetch_window(v, (v, v), (0.0, v));
+    }
+    let after: Vec<[f64; 3]> = points
+        .iter()
+        .map(|&(x, y, z)| b.sample_uvw(x, y, z))
+        .collect();
+    assert_eq!(
+        before
+            .iter()
+            .flatten()
+            .map(|v| v.to_bits())
+            .collect::<Vec<_>>(),
+        after
+            .iter()
+            .flatten()
+            .map(|v| v.to_bits())
+            .collect::<Vec<_>>()
+    );
+}

@@ -169,6 +169,7 @@ impl Farm {
         for t in &mut self.turbines {
             t.actuator.step(dt);
         }
+        self.prefetch_rotors(dt);
         self.move_particles();
         self.t_s += dt;
         self.update_turbines();

@@ -112,6 +112,28 @@ impl Farm {
         self.sensors[i].inputs()
     }
 
+    /// Ask for the turbulence every rotor samples `ahead_s` from now before the first is
+    /// needed, so the misses overlap each other and the work before (the particles) instead
+    /// of stalling one sample after another (no value changes).
+    pub(crate) fn prefetch_rotors(&self, ahead_s: f64) {
+        let radius = 0.5 * ROTOR_DIAMETER_M;
+        let added = self.models.added.is_some();
+        for (i, t) in self.turbines.iter().enumerate() {
+            let (bx, by, bz) = self.box_coords_at(t.x_m, t.y_m, HUB_HEIGHT_M, ahead_s);
+            let (ys, zs) = ((by - radius, by + radius), (bz - radius, bz + radius));
+            self.turb.prefetch_window(bx, ys, zs);
+            // The small-scale field of each upstream wake (`waked_u_with`'s offsets).
+            for (j, s) in self.turbines.iter().enumerate() {
+                if added && j != i && s.x_m < t.x_m {
+                    let off = 37.0 * j as f64;
+                    self.models
+                        .small_scale
+                        .prefetch_window(bx + off, (ys.0 + off, ys.1 + off), zs);
+                }
+            }
+        }
+    }
+
     pub(crate) fn update_turbines_without_sensors(&mut self) {
         for i in 0..self.turbines.len() {
             let t = &mut self.turbines[i];

@@ -7,6 +7,9 @@ use super::Farm;
 use crate::turbine::{HUB_HEIGHT_M, ROTOR_DIAMETER_M};
 use crate::wake::ParticleMotionInput;
 
+/// How many particles ahead `move_particles` asks for the turbulence a particle samples.
+const PREFETCH_AHEAD: usize = 6;
+
 /// A wake where it crosses one rotor's plane (see `Farm::wake_crossing`).
 #[derive(Clone, Copy, Debug)]
 pub struct WakeCrossing {
@@ -231,6 +234,20 @@ impl Farm {
         [u, v, w]
     }
 
+    /// Ask for the turbulence [`Farm::inflow_with`] at the same arguments will read, without
+    /// waiting for it (no value changes): the blade load model asks one sub-step ahead.
+    pub fn prefetch_inflow(&self, wakes: &RotorWakes, i: usize, dy_m: f64, dz_m: f64, tau_s: f64) {
+        let t = &self.turbines[i];
+        let (bx, by, bz) = self.box_coords_at(t.x_m, t.y_m + dy_m, HUB_HEIGHT_M + dz_m, tau_s);
+        self.turb.prefetch(bx, by, bz);
+        if self.models.added.is_some() {
+            for c in wakes {
+                let off = 37.0 * c.source as f64;
+                self.models.small_scale.prefetch(bx + off, by + off, bz);
+            }
+        }
+    }
+
     /// The wakes that reach turbine `i`'s rotor disk (points within one radius of the hub)
     /// now, into `out`; pass it to [`Farm::inflow_with`] for every point of that rotor in
     /// this flow step.
@@ -258,7 +275,20 @@ impl Farm {
             // turbine's wake costs almost nothing.
             let max_dist = (x_last - x_emit) + 2.0 * ROTOR_DIAMETER_M;
             let mut ring = std::mem::take(&mut self.rings[j]);
-            for p in ring.iter_mut() {
+            // Each particle samples the box somewhere else (a miss to DRAM): ask for the one
+            // `PREFETCH_AHEAD` particles on while this one moves (no value changes).
+            let ahead = |ring: &std::collections::VecDeque<Particle>, k: usize| {
+                if let Some(q) = ring.get(k) {
+                    let (bx, by, bz) = self.box_coords(q.x, q.y, q.z);
+                    self.turb.prefetch(bx, by, bz);
+                }
+            };
+            for k in 0..PREFETCH_AHEAD {
+                ahead(&ring, k);
+            }
+            for k in 0..ring.len() {
+                ahead(&ring, k + PREFETCH_AHEAD);
+                let p = &mut ring[k];
                 let [_, v, w] = self.ambient(p.x, p.y, p.z);
                 p.vy_f += alpha * (v - p.vy_f);
                 p.vz_f += alpha * (w - p.vz_f);

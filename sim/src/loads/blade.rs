@@ -178,12 +178,20 @@ impl FlapLoads {
                 // Position on the (unrotated) rotor plane: y = -r sin psi (clockwise from upwind).
                 inflow[k] = farm.inflow_with(&wakes, self.turbine, -r * sp, r * cp, tau);
             }
+            self.azimuth =
+                (self.azimuth + omega * dt / self.sub_steps as f64) % std::f64::consts::TAU;
+            if s + 1 < self.sub_steps {
+                // The next sub-step's points sit elsewhere in the box: ask for them now.
+                let tau = (s + 1) as f64 * dt / self.sub_steps as f64;
+                let (sp, cp) = self.azimuth.sin_cos();
+                for &r in self.model.radii() {
+                    farm.prefetch_inflow(&wakes, self.turbine, -r * sp, r * cp, tau);
+                }
+            }
             sink(
                 self.model
                     .root_moment_knm(&inflow, psi, omega, yaw, a, pitch),
             );
-            self.azimuth =
-                (self.azimuth + omega * dt / self.sub_steps as f64) % std::f64::consts::TAU;
         }
         self.wakes = wakes;
     }

@@ -11,6 +11,7 @@
 //! header that `trainer export` writes into the blob, so the policy sees in training exactly
 //! what it sees on the turbine.
 
+use crate::baseline_replay::{BaselineMode, BaselineStep, BaselineTrack};
 use crate::config::{DelEstimator, EnvConfig};
 use crate::reward::{reward, Reward};
 use std::sync::Arc;
@@ -149,6 +150,12 @@ pub enum EnvError {
     /// The actions were not one finite value per agent (`actions.rs`: the rules the Python
     /// package enforces too).
     Action(crate::actions::ActionError),
+    /// The baseline farm of this episode is a replay (`baseline_replay.rs`) that has no
+    /// step left: the episode ran past the recorded one, or was reset while replaying.
+    BaselineReplayEnded {
+        /// Control steps the record holds.
+        recorded_steps: usize,
+    },
 }
 
 impl std::fmt::Display for EnvError {
@@ -165,6 +172,11 @@ impl std::fmt::Display for EnvError {
                  check the surrogate file (sim surrogate-check) and the inflow"
             ),
             EnvError::Action(e) => write!(f, "{e}"),
+            EnvError::BaselineReplayEnded { recorded_steps } => write!(
+                f,
+                "the replayed baseline farm has no step left (its record holds {recorded_steps} \
+                 control steps): start a new episode from the episode source"
+            ),
         }
     }
 }
@@ -207,6 +219,10 @@ pub struct FarmEnv {
     /// The runtime's yaw dead band per agent turbine (`header.yaw_deadband_deg`), so the
     /// actions move the yaw as the turbine's controller would.
     deadbands: Vec<YawDeadBand>,
+    /// Simulated, recorded or replayed baseline farm (`baseline_replay.rs`).
+    baseline_mode: BaselineMode,
+    /// The pool box this episode runs on, when an episode source drew it.
+    pool_box: Option<usize>,
 }
 
 impl FarmEnv {
@@ -269,6 +285,8 @@ impl FarmEnv {
             spin_up_steps: 0,
             last_obs: vec![[0.0; OBS_DIM]; n],
             deadbands: vec![YawDeadBand::default(); n],
+            baseline_mode: BaselineMode::Simulate,
+            pool_box: None,
         })
     }
 
@@ -324,9 +342,66 @@ impl FarmEnv {
         &self.agents
     }
 
-    /// The baseline farm.
+    /// The baseline farm. While its episode replays the baseline
+    /// ([`FarmEnv::replays_baseline`]) this is the farm at the episode's start.
     pub fn baseline_farm(&self) -> &Farm {
         &self.baseline
+    }
+
+    /// The pool box the episode source drew this episode on (None for an environment made
+    /// directly).
+    pub fn pool_box(&self) -> Option<usize> {
+        self.pool_box
+    }
+
+    pub(crate) fn set_pool_box(&mut self, k: usize) {
+        self.pool_box = Some(k);
+    }
+
+    /// True while the baseline farm is read from a recorded episode instead of simulated.
+    pub fn replays_baseline(&self) -> bool {
+        self.baseline_mode.skips_the_farm()
+    }
+
+    /// From now on, keep what the baseline farm gives at each control step (call at the
+    /// episode's start: the record is the episode's from its first step).
+    pub(crate) fn record_baseline(&mut self) {
+        self.baseline_mode = BaselineMode::Record(BaselineTrack::default());
+    }
+
+    /// From now on, read the baseline farm from `track`, recorded on the same box from the
+    /// same start (call at the episode's start).
+    pub(crate) fn replay_baseline(&mut self, track: Arc<BaselineTrack>) {
+        self.baseline_mode = BaselineMode::Replay { track, next: 0 };
+    }
+
+    /// The recorded baseline, if this episode recorded one (it stops recording).
+    pub(crate) fn take_baseline_record(&mut self) -> Option<BaselineTrack> {
+        match std::mem::take(&mut self.baseline_mode) {
+            BaselineMode::Record(track) => Some(track),
+            other => {
+                self.baseline_mode = other;
+                None
+            }
+        }
+    }
+
+    /// The replayed step the next control interval reads (None when simulating or
+    /// recording; an error when the replay has ended).
+    fn replayed_step(&self) -> Result<Option<&BaselineStep>, EnvError> {
+        match &self.baseline_mode {
+            BaselineMode::Replay { track, next } => {
+                track
+                    .steps
+                    .get(*next)
+                    .map(Some)
+                    .ok_or(EnvError::BaselineReplayEnded {
+                        recorded_steps: track.steps.len(),
+                    })
+            }
+            BaselineMode::Ended => Err(EnvError::BaselineReplayEnded { recorded_steps: 0 }),
+            _ => Ok(None),
+        }
     }
 
     /// Global wind speed and direction: means over the turbines' nacelle sensors (the
@@ -372,19 +447,26 @@ impl FarmEnv {
     }
 
     /// Advance both farms (and their loads) by one control interval; returns the mean farm
-    /// powers over it, kW.
+    /// powers over it, kW (the baseline's 0 when it is replayed: the record has it).
     fn advance(&mut self) -> (f64, f64) {
         let sub = (self.cfg.control_interval_s / self.cfg.sim_dt_s).round() as usize;
+        let baseline = !self.baseline_mode.skips_the_farm();
         let (mut pa, mut pb) = (0.0, 0.0);
         for _ in 0..sub {
             self.agents.step();
-            self.baseline.step();
+            if baseline {
+                self.baseline.step();
+            }
             if let Some(l) = self.loads.as_mut() {
                 l.agent.record(&self.agents);
-                l.baseline.record(&self.baseline);
+                if baseline {
+                    l.baseline.record(&self.baseline);
+                }
             }
             pa += self.agents.farm_power_kw() / sub as f64;
-            pb += self.baseline.farm_power_kw() / sub as f64;
+            if baseline {
+                pb += self.baseline.farm_power_kw() / sub as f64;
+            }
         }
         (pa, pb)
     }
@@ -392,6 +474,10 @@ impl FarmEnv {
     /// Reset to zero yaw (the flow goes on), empty the observation windows; returns the first
     /// observation after `warmup_steps` control intervals at zero yaw.
     pub fn reset(&mut self) -> Vec<[f32; OBS_DIM]> {
+        // A replay follows its record from the episode's start; after a reset it cannot.
+        if self.baseline_mode.skips_the_farm() {
+            self.baseline_mode = BaselineMode::Ended;
+        }
         let zero = vec![0.0; self.cfg.n_turbines];
         self.agents.reset_yaw_to(&zero);
         self.baseline.reset_yaw_to(&zero);
@@ -456,6 +542,8 @@ impl FarmEnv {
             .iter()
             .map(|t| t.actuator.yaw_deg)
             .collect();
+        // A replay with no step left is an error before anything moves.
+        self.replayed_step()?;
         self.agents.set_yaw_setpoints(setpoints);
         let (pa, pb) = self.advance();
         let yaw_travel_deg = self
@@ -465,21 +553,44 @@ impl FarmEnv {
             .zip(&yaw_before)
             .map(|(t, y0)| (t.actuator.yaw_deg - y0).abs())
             .collect();
+        let replayed = self.replayed_step()?.cloned();
+        let pb = replayed.as_ref().map_or(pb, |r| r.power_kw);
+        let baseline_surrogate = match &replayed {
+            Some(r) => r.surrogate_del_knm.clone(),
+            None => self.baseline.del_estimates(&self.surrogate),
+        };
         let surrogate = DelPair::new(
             self.agents.del_estimates(&self.surrogate),
-            self.baseline.del_estimates(&self.surrogate),
+            baseline_surrogate,
         );
         check_finite(&surrogate.agent, "surrogate", "agents")?;
         check_finite(&surrogate.baseline, "surrogate", "baseline")?;
         let rainflow = match self.loads.as_mut() {
             Some(l) => {
-                let p = DelPair::new(l.agent.dels(), l.baseline.dels());
+                let baseline = match &replayed {
+                    // A record without the loads cannot stand in for them.
+                    Some(r) => r
+                        .rainflow_del_knm
+                        .clone()
+                        .ok_or(EnvError::BaselineReplayEnded { recorded_steps: 0 })?,
+                    None => l.baseline.dels(),
+                };
+                let p = DelPair::new(l.agent.dels(), baseline);
                 check_finite(&p.agent, "rainflow", "agents")?;
                 check_finite(&p.baseline, "rainflow", "baseline")?;
                 Some(p)
             }
             None => None,
         };
+        match &mut self.baseline_mode {
+            BaselineMode::Record(track) => track.steps.push(BaselineStep {
+                power_kw: pb,
+                surrogate_del_knm: surrogate.baseline.clone(),
+                rainflow_del_knm: rainflow.as_ref().map(|r| r.baseline.clone()),
+            }),
+            BaselineMode::Replay { next, .. } => *next += 1,
+            _ => {}
+        }
         let used = match (self.cfg.del_estimator, &rainflow) {
             (DelEstimator::Rainflow, Some(r)) => r,
             _ => &surrogate,

@@ -4,6 +4,7 @@
 //! state). The trainer's environments and the Python package's draw their episodes here, so
 //! both start from the same states bit for bit.
 
+use crate::baseline_replay::BaselineTrack;
 use crate::config::{Config, DelEstimator, EnvConfig};
 use crate::env::{farm_config, FarmEnv};
 use crate::error::Result;
@@ -36,6 +37,10 @@ pub struct Episodes {
     surrogate: Arc<DelSurrogate>,
     loads: bool,
     developed: HashMap<usize, FarmEnv>,
+    /// Replay each box's baseline farm once an episode on it has recorded it.
+    replay_baselines: bool,
+    /// The recorded baseline farm of each box (`baseline_replay.rs`).
+    baselines: HashMap<usize, Arc<BaselineTrack>>,
 }
 
 impl Episodes {
@@ -63,7 +68,33 @@ impl Episodes {
             surrogate: Arc::new(DelSurrogate::open(Path::new(&e.surrogate))?),
             loads: e.del_estimator == DelEstimator::Rainflow,
             developed: HashMap::new(),
+            replay_baselines: false,
+            baselines: HashMap::new(),
         })
+    }
+
+    /// Record the baseline farm of each box's first complete episode and replay it in the
+    /// episodes drawn on that box after it (`baseline_replay.rs`: the same bits, about 40 %
+    /// less stepping). Hand each finished episode back with [`Episodes::end_episode`].
+    pub fn replaying_baselines(mut self) -> Self {
+        self.replay_baselines = true;
+        self
+    }
+
+    /// An episode is over (truncated at the reset interval): keep its baseline farm for the
+    /// box's next episodes if it recorded a complete one.
+    pub fn end_episode(&mut self, env: &mut FarmEnv) {
+        let (Some(k), Some(track)) = (env.pool_box(), env.take_baseline_record()) else {
+            return;
+        };
+        if track.steps.len() >= self.env.reset_interval {
+            self.baselines.entry(k).or_insert_with(|| Arc::new(track));
+        }
+    }
+
+    /// Boxes whose baseline farm is recorded.
+    pub fn recorded_baselines(&self) -> usize {
+        self.baselines.len()
     }
 
     /// Boxes in the pool.
@@ -84,6 +115,18 @@ impl Episodes {
     /// reset at zero yaw with the warm-up done.
     pub fn episode(&mut self, k: usize) -> Result<FarmEnv> {
         let k = k % self.boxes.len().max(1);
+        let mut env = self.developed_episode(k)?;
+        env.set_pool_box(k);
+        if self.replay_baselines {
+            match self.baselines.get(&k) {
+                Some(track) => env.replay_baseline(track.clone()),
+                None => env.record_baseline(),
+            }
+        }
+        Ok(env)
+    }
+
+    fn developed_episode(&mut self, k: usize) -> Result<FarmEnv> {
         if let Some(env) = self.developed.get(&k) {
             return Ok(env.clone());
         }

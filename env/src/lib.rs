@@ -11,6 +11,7 @@
 //! - [`actions`]: which actions and steps are valid.
 //! - [`reward`]: the paper's shaped reward from power and Delta.
 //! - [`episodes`]: the pool of turbulence boxes and which box an episode runs in.
+//! - [`baseline_replay`]: the greedy farm of a box's episode, recorded once and replayed.
 //! - [`eval`]: a blob evaluated through the runtime's controller against the greedy farm.
 //! - [`static_yaw`]: the static-yaw reference (a grid search over fixed offsets).
 //!
@@ -18,6 +19,7 @@
 //! `wakesteer-export` -> `wakesteer-runtime`; the Python package binds this crate.
 
 pub mod actions;
+pub mod baseline_replay;
 pub mod config;
 pub mod env;
 pub mod episodes;

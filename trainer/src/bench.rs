@@ -46,6 +46,84 @@ pub fn env_step_cpu_s(cfg: &Config, estimator: DelEstimator, steps: usize) -> Re
     Ok((spin, (thread_cpu_s() - t0) / steps.max(1) as f64))
 }
 
+/// The replayed greedy baseline farm (`wakesteer_env::baseline_replay`) against simulating it.
+#[derive(Clone, Copy, Debug)]
+pub struct ReplayCost {
+    /// CPU per environment step simulating both farms, s (the recording episode's first
+    /// steps).
+    pub simulated_step_s: f64,
+    /// CPU per environment step replaying the baseline, s (the same steps of the next
+    /// episode on the same box).
+    pub replayed_step_s: f64,
+    /// Expected share of a full run's environment steps in episodes that replay
+    /// ([`replayed_share`]).
+    pub replayed_share: f64,
+}
+
+/// CPU per step simulating and replaying the baseline farm: one whole episode on the
+/// config's first pool box records it, then the next episode on that box replays it; the
+/// first `steps` steps of each are timed, with the same random actions.
+pub fn replay_cost(cfg: &Config, steps: usize) -> Result<ReplayCost> {
+    let mut episodes = train::Episodes::lazy(cfg)?.replaying_baselines();
+    let n = cfg.env.reset_interval.max(1);
+    let steps = steps.clamp(1, n);
+    let time_episode = |env: &mut FarmEnv| -> Result<f64> {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+        let mut timed = 0.0;
+        for k in 0..n {
+            let a: Vec<f32> = (0..cfg.env.n_turbines)
+                .map(|_| rng.gen_range(-1.0..1.0))
+                .collect();
+            let t0 = thread_cpu_s();
+            env.step(&a).map_err(|source| Error::Env {
+                at: "bench replay step".into(),
+                source,
+            })?;
+            if k < steps {
+                timed += thread_cpu_s() - t0;
+            }
+        }
+        Ok(timed / steps as f64)
+    };
+    let mut first = episodes.episode(0)?;
+    let simulated_step_s = time_episode(&mut first)?;
+    episodes.end_episode(&mut first);
+    let mut again = episodes.episode(0)?;
+    if !again.replays_baseline() {
+        return Err(Error::Config(
+            "bench: the second episode on a box did not replay its baseline farm".into(),
+        ));
+    }
+    let replayed_step_s = time_episode(&mut again)?;
+    Ok(ReplayCost {
+        simulated_step_s,
+        replayed_step_s,
+        replayed_share: replayed_share(cfg),
+    })
+}
+
+/// Expected share of a full run's environment steps that replay the baseline farm: every
+/// reset interval all `n_env` environments draw a box uniformly from the pool of `P`, and an
+/// episode replays when an earlier round already finished one on its box, so round `r`
+/// replays with probability `1 - (1 - 1/P)^(n_env r)` (the last round may be cut short).
+pub fn replayed_share(cfg: &Config) -> f64 {
+    let e = &cfg.env;
+    let vector_steps = cfg.train.total_steps.div_ceil(e.n_env.max(1));
+    let interval = e.reset_interval.max(1);
+    let p_new = 1.0 - 1.0 / e.box_pool.max(1) as f64;
+    let (mut replayed, mut all) = (0.0, 0.0);
+    for r in 0..vector_steps.div_ceil(interval) {
+        let len = interval.min(vector_steps - r * interval) as f64;
+        replayed += len * (1.0 - p_new.powi((e.n_env * r) as i32));
+        all += len;
+    }
+    if all > 0.0 {
+        replayed / all
+    } else {
+        0.0
+    }
+}
+
 /// Training throughput with updates, after learning started.
 #[derive(Clone, Copy, Debug)]
 pub struct Throughput {
@@ -208,6 +286,8 @@ pub struct BenchReport {
     pub env_cost: [(f64, f64); 2],
     /// Training steps/s with the rainflow estimator.
     pub rainflow_training: Option<f64>,
+    /// The replayed baseline farm against simulating it.
+    pub replay: ReplayCost,
 }
 
 /// The native-kernel child's one line: `<training steps/s> <update ms of all agents>`.
@@ -266,6 +346,7 @@ pub fn run(opts: &BenchOptions) -> Result<BenchReport> {
         env_step_cpu_s(&cfg, DelEstimator::Surrogate, opts.env_steps)?,
         env_step_cpu_s(&cfg, DelEstimator::Rainflow, opts.env_steps)?,
     ];
+    let replay = replay_cost(&cfg, opts.env_steps)?;
     let rainflow_training =
         if opts.rainflow_training && cfg.env.del_estimator != DelEstimator::Rainflow {
             let mut c = cfg.clone();
@@ -285,6 +366,7 @@ pub fn run(opts: &BenchOptions) -> Result<BenchReport> {
         native,
         env_cost,
         rainflow_training,
+        replay,
     })
 }
 
@@ -437,6 +519,22 @@ impl fmt::Display for BenchReport {
             rf * 1e3,
             rf / sur
         )?;
+        // The throughput window above holds no episode boundary, so none of its episodes
+        // replays; a full run's do in the expected share, which saves that share of the
+        // stepping's wall time times the replay's saving per step.
+        let r = &self.replay;
+        let saving = (1.0 - r.replayed_step_s / r.simulated_step_s.max(1e-12)).max(0.0);
+        let minutes = full / t.steps_per_s / 60.0;
+        let stepping = p.stepping / w;
+        writeln!(
+            f,
+            "  replaying the greedy baseline farm on a box drawn again: one environment step {:.2} ms of CPU against {:.2} ms simulated ({:.2}x); expected in {:.0} % of a full run's steps, so the full run projects to {:.1} min with it",
+            r.replayed_step_s * 1e3,
+            r.simulated_step_s * 1e3,
+            r.simulated_step_s / r.replayed_step_s.max(1e-12),
+            100.0 * r.replayed_share,
+            minutes * (1.0 - stepping * r.replayed_share * saving)
+        )?;
         if let Some(sps_rf) = self.rainflow_training {
             writeln!(
                 f,
@@ -446,5 +544,38 @@ impl fmt::Display for BenchReport {
             )?;
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The expected replayed share: none with one round, all but the first round with a
+    /// pool of one box, and the paper run's (15 environments, 60 boxes, 7.5 rounds) by the
+    /// formula written out.
+    #[test]
+    fn replayed_share_counts_the_boxes_drawn_again() {
+        let mut c = Config::default();
+        c.env.n_env = 15;
+        c.env.box_pool = 60;
+        c.env.reset_interval = 1333;
+        c.train.total_steps = 15 * 1333;
+        assert_eq!(replayed_share(&c), 0.0);
+        c.env.box_pool = 1;
+        c.train.total_steps = 15 * 1333 * 4;
+        assert!((replayed_share(&c) - 0.75).abs() < 1e-12);
+        c.env.box_pool = 60;
+        c.train.total_steps = 150_000;
+        let (steps, rounds) = (10_000usize, 8usize);
+        let want: f64 = (0..rounds)
+            .map(|r| {
+                let len = 1333.min(steps - r * 1333) as f64;
+                len * (1.0 - (59.0f64 / 60.0).powi(15 * r as i32))
+            })
+            .sum::<f64>()
+            / steps as f64;
+        assert!((replayed_share(&c) - want).abs() < 1e-12);
+        assert!((0.45..0.55).contains(&want), "{want}");
     }
 }

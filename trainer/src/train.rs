@@ -385,10 +385,15 @@ pub fn train_steps(
     // at an episode boundary is the learners, the buffers, the multiplier and the RNG: that
     // is a checkpoint.
     let pb = bar(e.box_pool as u64, "box pool");
-    let mut episodes = Episodes::new(cfg, || pb.inc(1))?;
+    // The greedy baseline farm of a box is recorded by its first episode and replayed by
+    // the later ones (`baseline_replay.rs`: the same bits, less stepping).
+    let mut episodes = Episodes::new(cfg, || pb.inc(1))?.replaying_baselines();
     pb.finish_and_clear();
     type Slots = (Vec<FarmEnv>, Vec<Vec<[f32; OBS_DIM]>>);
-    let mut rebuild = |rng: &mut ChaCha8Rng| -> Result<Slots> {
+    let mut rebuild = |rng: &mut ChaCha8Rng, finished: &mut [FarmEnv]| -> Result<Slots> {
+        for env in finished.iter_mut() {
+            episodes.end_episode(env);
+        }
         let mut envs: Vec<FarmEnv> = (0..e.n_env)
             .map(|_| episodes.draw(rng))
             .collect::<wakesteer_env::Result<_>>()?;
@@ -465,7 +470,7 @@ pub fn train_steps(
             .open(&metrics_path)
             .at(&metrics_path)?,
     );
-    let (mut envs, mut obs) = rebuild(&mut l.rng)?;
+    let (mut envs, mut obs) = rebuild(&mut l.rng, &mut [])?;
     // Each environment's measured cost at the step's start: 0 at an episode's start (the
     // developed flow has no yaw in its DEL window yet).
     let mut cost_before = vec![0f32; obs.len()];
@@ -540,7 +545,7 @@ pub fn train_steps(
                 metrics.flush().at(&metrics_path)?;
                 checkpoint::save(&ckpt, &l)?;
             }
-            (envs, obs) = rebuild(&mut l.rng)?;
+            (envs, obs) = rebuild(&mut l.rng, &mut envs)?;
             cost_before.fill(0.0);
         }
         if learning {

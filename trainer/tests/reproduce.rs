@@ -3,13 +3,16 @@
 //! ends with the same results as an uninterrupted one, the report regenerates from run
 //! folders copied elsewhere, the report's yaw activity per turbine comes from the
 //! evaluations' summaries, the Lagrange section plots a multiplier when `metrics.csv` has
-//! one, `--ablation` tabulates run folders with their method labels, and the Slurm script
-//! names every run.
+//! one, the commissioning dead band re-exports and evaluates each representative,
+//! `--ablation` tabulates run folders with their method labels, and the Slurm script names
+//! every run.
 
 mod common;
 
 use common::tiny;
 use std::path::{Path, PathBuf};
+use wakesteer_export::runtime::Policy;
+use wakesteer_export::AlignedBytes;
 use wakesteer_trainer::config::DeltaMax;
 use wakesteer_trainer::reproduce::{
     self, run_all, run_task, static_reference, write_report, Study, TaskOutcome,
@@ -150,6 +153,42 @@ fn study_runs_skips_resumes_and_reports() {
         );
     }
     assert!(!text.contains("Not evaluated yet"), "{text}");
+    // The commissioning dead band: no section before a band is evaluated; then each
+    // representative re-exported with the band (the same actors, the header's band) and
+    // evaluated on the three boxes, once only.
+    assert!(!text.contains("## The commissioning dead band"), "{text}");
+    let bands = reproduce::parse_bands("2").unwrap();
+    assert_eq!(reproduce::evaluate_bands(&a, &bands, false).unwrap(), 0);
+    assert_eq!(reproduce::evaluate_bands(&a, &bands, true).unwrap(), 6);
+    assert_eq!(
+        reproduce::evaluate_bands(&a, &bands, true).unwrap(),
+        0,
+        "cached"
+    );
+    for r in &evaluated {
+        let banded = std::fs::read(r.join("band-2/policy.bin")).unwrap();
+        let own = std::fs::read(r.join("policy.bin")).unwrap();
+        let (b, o) = (AlignedBytes::new(&banded), AlignedBytes::new(&own));
+        let (pb, po) = (
+            Policy::from_bytes(b.as_bytes()).unwrap(),
+            Policy::from_bytes(o.as_bytes()).unwrap(),
+        );
+        assert_eq!(pb.header().yaw_deadband_deg, 2.0);
+        assert_eq!(pb.actors().len(), po.actors().len());
+        for s in [1000, 1001, 1002] {
+            assert!(r.join(format!("band-2/eval-box{s}/summary.toml")).exists());
+        }
+    }
+    let text = std::fs::read_to_string(write_report(&a, &pts).unwrap()).unwrap();
+    assert!(text.contains("## The commissioning dead band"), "{text}");
+    for r in &evaluated {
+        let name = r.file_name().unwrap().to_string_lossy().to_string();
+        assert!(text.contains(&format!("| {name} | 2 deg |")), "{text}");
+        assert!(
+            text.contains(&format!("| {name} | 0 deg (trained) |")),
+            "{text}"
+        );
+    }
     assert!(text.contains("Deployable reference"), "{text}");
     assert!(
         text.contains("| 20 | 2 |") && text.contains("| none | 2 |"),

@@ -20,11 +20,12 @@
 //! setting chosen on training boxes, run on the evaluation box), [`results`] (the report as a value,
 //! read from the run folders), [`render`] (the report's Markdown and `runs.csv`),
 //! [`figures`] (its PNGs), [`findings`] (the paper's findings checked), [`other_boxes`] (the representatives on
-//! further unseen boxes), [`ablation`] (one row per run folder, `--ablation`) and
+//! further unseen boxes), [`deployment_band`] (the representatives with wider yaw dead bands), [`ablation`] (one row per run folder, `--ablation`) and
 //! [`slurm`] (the job-array script).
 
 pub mod ablation;
 pub mod deployable;
+pub mod deployment_band;
 pub mod figures;
 pub mod findings;
 pub mod orchestrate;
@@ -37,6 +38,7 @@ pub mod slurm;
 pub use crate::eval::{TurbineActivity, YawActivity, YawSummary};
 pub use ablation::{ablation_rows, write_ablation, AblationRow};
 pub use deployable::{deployable_static, Deployed};
+pub use deployment_band::{evaluate_bands, parse_bands, DEFAULT_BANDS_DEG};
 pub use orchestrate::{
     prepare_boxes, run_all, run_finished, run_task, static_reference, StudyLock, TaskOutcome,
     Trained,

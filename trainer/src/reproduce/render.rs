@@ -80,6 +80,7 @@ pub fn markdown(rep: &Report) -> Result<String> {
     results_table(rep, &mut md)?;
     yaw_section(rep, &mut md);
     super::other_boxes::section(rep, &mut md);
+    super::deployment_band::section(rep, &mut md);
     lambda_section(rep, &mut md);
     figures_section(rep, &mut md);
     findings(rep, &mut md);

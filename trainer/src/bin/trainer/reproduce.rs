@@ -48,6 +48,11 @@ pub struct ReproduceArgs {
     /// after its last run).
     #[arg(long)]
     with_static: bool,
+    /// Yaw dead bands (deg, comma-separated; "" for none) each representative is re-exported
+    /// with and evaluated on the study's and the further boxes: the report's commissioning
+    /// dead band. Computed where the further boxes are.
+    #[arg(long, default_value = "2,3,4")]
+    deployment_bands: String,
     /// Ablation table instead of a study: finished run folders (or study folders, for all
     /// their runs), comma-separated; writes <out>/ablation.md and <out>/ablation.csv.
     #[arg(long)]
@@ -69,6 +74,7 @@ impl ReproduceArgs {
             task,
             no_static,
             with_static,
+            deployment_bands,
             ablation,
         } = self;
         use wakesteer_trainer::reproduce;
@@ -124,6 +130,8 @@ impl ReproduceArgs {
         reproduce::deployable_static(&out, threads, !report_only || with_static)?;
         // The representatives on further unseen boxes (cached in their run folders).
         reproduce::evaluate_representatives(&out, !report_only || with_static)?;
+        let bands = reproduce::parse_bands(&deployment_bands)?;
+        reproduce::evaluate_bands(&out, &bands, !report_only || with_static)?;
         let report = reproduce::write_report(&out, &pts)?;
         println!("wrote {}", report.display());
         Ok(())

@@ -52,23 +52,16 @@ impl ExportArgs {
             Policy::from_bytes(bytes.as_bytes()).with_context(|| run.display().to_string())?;
             (bytes.as_bytes().to_vec(), Some(run))
         };
-        let blob = match turbine {
-            None => full,
-            Some(t) => {
-                let aligned = AlignedBytes::new(&full);
-                let policy = Policy::from_bytes(aligned.as_bytes())?;
-                wakesteer_export::single_turbine_blob(&policy, t)?
-            }
-        };
-        let blob = match yaw_deadband_deg {
-            None => blob,
-            Some(deg) => {
-                let aligned = AlignedBytes::new(&blob);
-                let policy = Policy::from_bytes(aligned.as_bytes())?;
-                wakesteer_export::with_yaw_deadband(&policy, deg)
-                    .with_context(|| format!("--yaw-deadband-deg {deg}"))?
-            }
-        };
+        // Each edit reads the blob as it stands and writes it again (validated on the way).
+        let mut blob = full;
+        if let Some(t) = turbine {
+            blob = edited(&blob, |p| wakesteer_export::single_turbine_blob(p, t))
+                .with_context(|| format!("--turbine {t}"))?;
+        }
+        if let Some(deg) = yaw_deadband_deg {
+            blob = edited(&blob, |p| wakesteer_export::with_yaw_deadband(p, deg))
+                .with_context(|| format!("--yaw-deadband-deg {deg}"))?;
+        }
         std::fs::write(&out, &blob).with_context(|| format!("cannot write {}", out.display()))?;
         let aligned = AlignedBytes::new(&blob);
         let policy = Policy::from_bytes(aligned.as_bytes())?;
@@ -80,6 +73,16 @@ impl ExportArgs {
         );
         Ok(())
     }
+}
+
+/// `blob` parsed (aligned) and handed to `edit`, which writes the edited blob.
+fn edited(
+    blob: &[u8],
+    edit: impl FnOnce(&Policy<'_>) -> Result<Vec<u8>, wakesteer_export::ExportError>,
+) -> anyhow::Result<Vec<u8>> {
+    let aligned = AlignedBytes::new(blob);
+    let policy = Policy::from_bytes(aligned.as_bytes())?;
+    Ok(edit(&policy)?)
 }
 
 /// Validate a policy blob and print its summary (non-zero exit if it is rejected).

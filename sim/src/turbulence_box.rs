@@ -254,20 +254,33 @@ impl TurbulenceBox {
     /// cache line instead of one per point.
     pub fn prefetch_window(&self, x_m: f64, y_m: (f64, f64), z_m: (f64, f64)) {
         let g = &self.grid;
-        let (ix, jx, _) = wrap(x_m / g.dx, g.nx);
-        let first = |v: f64, d: f64| (v / d).floor() as i64;
-        let (y0, y1) = (first(y_m.0, g.dy), first(y_m.1, g.dy) + 1);
-        let (z0, z1) = (first(z_m.0, g.dz), first(z_m.1, g.dz) + 1);
-        if y1 - y0 > g.ny as i64 || z1 - z0 >= g.nz as i64 || y1 < y0 || z1 < z0 {
+        if ![x_m, y_m.0, y_m.1, z_m.0, z_m.1]
+            .iter()
+            .all(|v| v.is_finite())
+        {
             return;
         }
-        let (ny, nz) = (g.ny as i64, g.nz as i64);
+        let (ix, jx, _) = wrap(x_m / g.dx, g.nx);
+        // First cell (wrapped onto the box) and the number of cells after it, in f64 first:
+        // no integer overflow whatever the coordinates; windows wider than the box skip.
+        let cells = |lo: f64, hi: f64, d: f64, n: usize| -> Option<(usize, usize)> {
+            let (a, b) = ((lo / d).floor(), (hi / d).floor() + 1.0);
+            let count = b - a;
+            (count >= 0.0 && count < n as f64)
+                .then(|| (a.rem_euclid(n as f64) as usize % n, count as usize))
+        };
+        let (Some((y0, ny_cells)), Some((z0, nz_cells))) = (
+            cells(y_m.0, y_m.1, g.dy, g.ny),
+            cells(z_m.0, z_m.1, g.dz, g.nz),
+        ) else {
+            return;
+        };
         let d = self.data();
         for a in [ix, jx] {
-            for b in y0..=y1 {
-                let row = (a * g.ny + b.rem_euclid(ny) as usize) * g.nz;
+            for k in 0..=ny_cells {
+                let row = (a * g.ny + (y0 + k) % g.ny) * g.nz;
                 // The z run, split where it wraps through the top of the box.
-                let (c0, c1) = (z0.rem_euclid(nz) as usize, z1.rem_euclid(nz) as usize);
+                let (c0, c1) = (z0, (z0 + nz_cells) % g.nz);
                 let runs = if c0 <= c1 {
                     [Some((c0, c1)), None]
                 } else {
@@ -275,10 +288,10 @@ impl TurbulenceBox {
                 };
                 for (lo, hi) in runs.into_iter().flatten() {
                     let (lo, hi) = (3 * (row + lo), 3 * (row + hi) + 2);
-                    let mut k = lo;
-                    while k <= hi {
-                        prefetch_line(d, k);
-                        k += FLOATS_PER_LINE;
+                    let mut f = lo;
+                    while f <= hi {
+                        prefetch_line(d, f);
+                        f += FLOATS_PER_LINE;
                     }
                     prefetch_line(d, hi);
                 }

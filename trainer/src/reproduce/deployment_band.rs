@@ -19,7 +19,6 @@ use crate::config::Config;
 use crate::error::{Error, IoAt, Result};
 use crate::eval::activity::{MAX_REVERSALS_PER_H, MAX_TRAVEL_DEG_PER_H};
 use crate::eval::{self, EvalSummary};
-use crate::train;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use wakesteer_export::runtime::Policy;
@@ -82,23 +81,7 @@ pub fn evaluate_bands(out: &Path, bands: &[f64], compute: bool) -> Result<usize>
                 if ed.join("summary.toml").exists() {
                     continue;
                 }
-                eval::check_unseen_box(&cfg, seed)?;
-                let s = eval::evaluate(
-                    &cfg,
-                    &blob,
-                    train::pool_box(&cfg, seed)?,
-                    rep.study.duration_s,
-                    rep.study.analysis_from_s,
-                    &ed,
-                )?;
-                let md = s.markdown(
-                    &dir,
-                    Some(seed),
-                    rep.study.duration_s,
-                    rep.study.analysis_from_s,
-                    &cfg,
-                );
-                std::fs::write(ed.join("summary.md"), md).at(&ed.join("summary.md"))?;
+                super::other_boxes::evaluate_on(&rep, &cfg, &blob, &dir, seed, &ed)?;
                 made += 1;
             }
         }

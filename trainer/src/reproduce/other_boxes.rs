@@ -45,27 +45,35 @@ pub fn evaluate_representatives(out: &Path, compute: bool) -> Result<usize> {
             if ed.join("summary.toml").exists() {
                 continue;
             }
-            eval::check_unseen_box(&cfg, seed)?;
-            let s = eval::evaluate(
+            evaluate_on(
+                &rep,
                 &cfg,
                 &dir.join("policy.bin"),
-                train::pool_box(&cfg, seed)?,
-                rep.study.duration_s,
-                rep.study.analysis_from_s,
+                Path::new(&r.spec.name),
+                seed,
                 &ed,
             )?;
-            let md = s.markdown(
-                Path::new(&r.spec.name),
-                Some(seed),
-                rep.study.duration_s,
-                rep.study.analysis_from_s,
-                &cfg,
-            );
-            std::fs::write(ed.join("summary.md"), md).at(&ed.join("summary.md"))?;
             made += 1;
         }
     }
     Ok(made)
+}
+
+/// Evaluate `policy` with the study's protocol on the unseen box `seed` into `ed` (what
+/// `trainer eval` writes, `summary.md` naming the run `name`).
+pub(crate) fn evaluate_on(
+    rep: &Report,
+    cfg: &Config,
+    policy: &Path,
+    name: &Path,
+    seed: u64,
+    ed: &Path,
+) -> Result<()> {
+    eval::check_unseen_box(cfg, seed)?;
+    let (duration, from) = (rep.study.duration_s, rep.study.analysis_from_s);
+    let s = eval::evaluate(cfg, policy, train::pool_box(cfg, seed)?, duration, from, ed)?;
+    let md = s.markdown(name, Some(seed), duration, from, cfg);
+    std::fs::write(ed.join("summary.md"), md).at(&ed.join("summary.md"))
 }
 
 /// The report's section: one row per representative and box (the study's box first).

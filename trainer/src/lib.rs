@@ -23,6 +23,7 @@ pub mod reproduce;
 pub mod sac;
 pub mod surrogate;
 pub mod train;
+pub mod validation;
 pub mod warm_start;
 
 pub use error::{Error, Result};

@@ -20,6 +20,7 @@ use crate::lagrangian::Multiplier;
 use crate::objective::{self, Signal};
 use crate::replay::{sample_stacked, Transition};
 use crate::sac::{Agents, Losses, ReplayBuffer};
+use crate::validation;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::io::Write;
@@ -418,6 +419,11 @@ pub fn train_steps(
         agents.ignore_actor_inputs(&YAW_FEATURES)?;
     }
     let resuming = resume && ckpt.join("state.toml").exists();
+    let snapshots = out.join("candidates");
+    if !resuming && snapshots.exists() {
+        // A fresh run's candidates are its own (a resumed run rewrites the same ones).
+        std::fs::remove_dir_all(&snapshots).at(&snapshots)?;
+    }
     // A resumed run's actors come from its checkpoint: no search again.
     if !resuming {
         if let Some(actions) = crate::warm_start::actions(cfg, out)? {
@@ -514,8 +520,16 @@ pub fn train_steps(
             (t.elapsed().as_secs_f64() - overlapped.map_or(0.0, |(s, u)| s + u)).max(0.0);
 
         let t = Instant::now();
+        let before = l.global_step;
         store(cfg, &mut l, &mut obs, &mut cost_before, &actions, &results);
         let storing = t.elapsed().as_secs_f64();
+        if validation::snapshot_due(cfg, before, l.global_step) {
+            let p = validation::snapshot_path(out, l.global_step);
+            if let Some(dir) = p.parent() {
+                std::fs::create_dir_all(dir).at(dir)?;
+            }
+            write_policy(cfg, &l.agents, l.global_step, &p)?;
+        }
         if l.global_step >= cfg.sac.learning_starts && learning_clock.is_none() {
             learning_clock = Some((Instant::now(), l.global_step, l.vector_step));
         }
@@ -564,7 +578,26 @@ pub fn train_steps(
     metrics.flush().at(&metrics_path)?;
     let policy = out.join("policy.bin");
     let best = out.join("best_policy.bin");
-    if cfg.lagrangian.export == PolicyExport::BestProbe && l.probe.best.is_some() && best.exists() {
+    if cfg.validation.enabled() {
+        // The snapshot that does best on the validation boxes is the run's (`validation.rs`).
+        let last = out.join("last_policy.bin");
+        write_policy(cfg, &l.agents, l.global_step, &last)?;
+        let best = l.probe.best.is_some().then_some(best.as_path());
+        let (cands, chosen) =
+            validation::validate(cfg, out, validation::candidates(out, &last, best)?)?;
+        let c = &cands[chosen];
+        eprintln!(
+            "validation: exporting {} ({:+.2} % mean gain, {:.0} % within on the worst of {} boxes)",
+            c.name,
+            100.0 * c.mean_gain(),
+            100.0 * c.min_within(),
+            c.scores.len()
+        );
+        std::fs::copy(&c.path, &policy).at(&policy)?;
+    } else if cfg.lagrangian.export == PolicyExport::BestProbe
+        && l.probe.best.is_some()
+        && best.exists()
+    {
         // The best feasible episode's policy is the run's; the last snapshot is kept beside.
         write_policy(cfg, &l.agents, l.global_step, &out.join("last_policy.bin"))?;
         std::fs::copy(&best, &policy).at(&policy)?;

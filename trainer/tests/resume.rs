@@ -50,6 +50,87 @@ fn the_best_feasible_probe_episode_is_exported_and_resumed() {
     let _ = std::fs::remove_dir_all(dir.parent().unwrap());
 }
 
+/// `[validation]`: snapshots every few steps, each evaluated through the runtime on two
+/// validation boxes; `policy.bin` is the chosen candidate's bytes, the choice follows the
+/// rule from `validation.csv`'s scores, and a resumed run writes the same snapshots,
+/// scores and policy.
+#[test]
+fn a_validated_run_exports_its_best_validated_snapshot_and_resumes_bit_for_bit() {
+    let _g = TORCH_RNG.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = resumes_bit_for_bit("validated", |cache| {
+        let mut c = tiny_lagrangian(cache);
+        c.lagrangian.export = wakesteer_trainer::config::PolicyExport::BestProbe;
+        c.lagrangian.export_cost_max = 10.0;
+        c.validation.boxes = 2;
+        c.validation.box_seed = 50;
+        c.validation.snapshot_every = 6;
+        c.validation.duration_s = 200.0;
+        c.validation.analysis_from_s = 100.0;
+        c
+    });
+    let b = dir.parent().unwrap().join("b");
+    let names: Vec<String> = std::fs::read_dir(dir.join("candidates"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    let mut names = names;
+    names.sort();
+    // Learning starts at step 8: snapshots at 12, 18, 24 and 30.
+    assert_eq!(
+        names,
+        [
+            "step-0000012.bin",
+            "step-0000018.bin",
+            "step-0000024.bin",
+            "step-0000030.bin"
+        ]
+    );
+    let csv = std::fs::read_to_string(dir.join("validation.csv")).unwrap();
+    assert_eq!(
+        csv,
+        std::fs::read_to_string(b.join("validation.csv")).unwrap()
+    );
+    // 4 snapshots, the last policy and the best probe episode's, on 2 boxes each.
+    let rows: Vec<Vec<&str>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    assert_eq!(rows.len(), 6 * 2, "{csv}");
+    let mut per: Vec<(String, Vec<(f64, f64)>, bool)> = Vec::new();
+    for r in &rows {
+        let (gain, within): (f64, f64) = (r[2].parse().unwrap(), r[4].parse().unwrap());
+        assert!(gain.is_finite() && (0.0..=1.0).contains(&within), "{r:?}");
+        match per.iter_mut().find(|p| p.0 == r[0]) {
+            Some(p) => p.1.push((gain, within)),
+            None => per.push((r[0].to_string(), vec![(gain, within)], r[8] == "true")),
+        }
+    }
+    let chosen: Vec<&(String, Vec<(f64, f64)>, bool)> = per.iter().filter(|p| p.2).collect();
+    assert_eq!(chosen.len(), 1, "{csv}");
+    let mean = |v: &[(f64, f64)]| v.iter().map(|x| x.0).sum::<f64>() / v.len() as f64;
+    let worst = |v: &[(f64, f64)]| v.iter().map(|x| x.1).fold(f64::INFINITY, f64::min);
+    let feasible: Vec<_> = per.iter().filter(|p| worst(&p.1) >= 0.95).collect();
+    if !feasible.is_empty() {
+        assert!(worst(&chosen[0].1) >= 0.95);
+        // Printed to 6 decimals: compare at that precision.
+        for p in feasible {
+            assert!(mean(&p.1) <= mean(&chosen[0].1) + 1e-6, "{csv}");
+        }
+    }
+    let chosen_blob = match chosen[0].0.as_str() {
+        "last" => dir.join("last_policy.bin"),
+        "best_probe" => dir.join("best_policy.bin"),
+        step => dir.join("candidates").join(format!("{step}.bin")),
+    };
+    assert_eq!(
+        std::fs::read(dir.join("policy.bin")).unwrap(),
+        std::fs::read(chosen_blob).unwrap()
+    );
+    assert!(dir.join("validation.md").exists());
+    let _ = std::fs::remove_dir_all(dir.parent().unwrap());
+}
+
 /// `lagrangian.critic_sees_cost`: the critics read the measured cost too (one more input
 /// column, the buffers' costs before each step): it trains, resumes bit for bit, and
 /// changes what is learnt (the policy differs from the same run without it).

@@ -1,5 +1,5 @@
 //! The run file (TOML): `[env]` (this crate's environment), `[sac]`, `[train]` and
-//! `[lagrangian]` (the trainer's learning). Every section and key has the paper's value as
+//! `[lagrangian]` (the trainer's learning), `[validation]` (which snapshot a run exports). Every section and key has the paper's value as
 //! default; unknown keys are rejected by name (`deny_unknown_fields`), so a typo never
 //! silently falls back to a default, and [`Config::validate`] checks every range.
 
@@ -7,11 +7,13 @@ mod env;
 mod learning;
 #[cfg(test)]
 mod tests;
+mod validation;
 
 pub use env::{ActionMode, DelEstimator, DeltaMax, DeltaMaxName, EnvConfig};
 pub use learning::{
     ConstraintMethod, CostKind, LagrangianConfig, PolicyExport, SacConfig, TrainConfig,
 };
+pub use validation::ValidationConfig;
 
 use crate::error::{Error, IoAt, Result};
 use serde::{Deserialize, Serialize};
@@ -52,6 +54,9 @@ pub struct Config {
     /// The Lagrangian method's multiplier (read with `train.constraint = "lagrangian"`).
     #[serde(skip_serializing_if = "is_default")]
     pub lagrangian: LagrangianConfig,
+    /// Which snapshot the run exports, chosen on held-out validation boxes (off by default).
+    #[serde(skip_serializing_if = "is_default")]
+    pub validation: ValidationConfig,
 }
 
 impl Config {
@@ -256,6 +261,7 @@ impl Config {
                 l.cost_ema
             )));
         }
+        self.validate_validation()?;
         if self.sac.batch_size == 0 || self.sac.buffer_size < self.sac.batch_size {
             return Err(Error::Config(
                 "config: sac.buffer_size must be >= sac.batch_size >= 1".into(),

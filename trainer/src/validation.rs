@@ -1,0 +1,355 @@
+//! Which snapshot a run exports when `[validation]` is on: each candidate policy evaluated on
+//! held-out validation boxes with the study's protocol, the best feasible one kept.
+//!
+//! Why: a Lagrangian run's policy cycles with its multiplier, and both the multiplier and
+//! `lagrangian.export = "best_probe"` judge the load limit on training boxes, by the
+//! training estimator, over a few episodes. The best of those episodes is partly the luckiest
+//! box (the same selection that makes the best static yaw on one box unreachable elsewhere:
+//! `reports/pilots/README.md`), and the exported policies broke the limit on the study's box
+//! on most seeds (`reports/paper-lagrangian-blind-yaw`). Here every candidate runs through
+//! `runtime-nostd` on the same validation boxes from the developed flow at zero yaw, Delta by
+//! the sliding-window rainflow DEL, exactly as `trainer eval` scores the study's box, which
+//! stays unseen.
+//!
+//! Candidates: a snapshot every `validation.snapshot_every` environment steps once learning
+//! has started (`candidates/step-<N>.bin`, written at the same steps when a run resumes), the
+//! policy at the run's end and, with `lagrangian.export = "best_probe"`, the best probe
+//! episode's. Rule ([`choose`]): among the candidates within Delta_max - `delta_margin_pp`
+//! over at least `within_min` of the analysis region on every validation box, the highest
+//! mean power gain; if none is, the one closest to feasible (highest worst-box fraction
+//! within). Written: `validation.csv` (one row per candidate and box), `validation.md`, and
+//! every evaluation's folder under `validation/`.
+
+use crate::config::{Config, DeltaMax};
+use crate::error::{IoAt, Result};
+use crate::eval;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
+use wakesteer_plot::progress::bar;
+
+/// One candidate on one validation box.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BoxScore {
+    /// The validation box's seed.
+    pub box_seed: u64,
+    /// Mean farm power gain over the greedy baseline in the analysis region (fraction).
+    pub power_gain: f64,
+    /// Mean rainflow Delta, pp.
+    pub delta_rainflow_pct: f64,
+    /// Fraction of the analysis region with rainflow Delta within the validation limit.
+    pub within_rainflow: f64,
+    /// Mean surrogate Delta, pp.
+    pub delta_surrogate_pct: f64,
+    /// The busiest turbine's yaw travel, deg/h.
+    pub yaw_travel_max_deg_per_h: f64,
+    /// The busiest turbine's direction reversals, 1/h.
+    pub yaw_reversals_max_per_h: f64,
+}
+
+/// One candidate policy and its scores, one per validation box.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Candidate {
+    /// `step-<N>`, `last` or `best_probe`.
+    pub name: String,
+    /// The blob.
+    pub path: PathBuf,
+    /// Per validation box, in seed order.
+    pub scores: Vec<BoxScore>,
+}
+
+impl Candidate {
+    /// Mean power gain over the validation boxes.
+    pub fn mean_gain(&self) -> f64 {
+        self.scores.iter().map(|s| s.power_gain).sum::<f64>() / self.scores.len().max(1) as f64
+    }
+
+    /// The worst box's fraction within the limit.
+    pub fn min_within(&self) -> f64 {
+        self.scores
+            .iter()
+            .map(|s| s.within_rainflow)
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// Within the limit over at least `within_min` of the region on every box.
+    pub fn feasible(&self, within_min: f64) -> bool {
+        !self.scores.is_empty() && self.min_within() >= within_min
+    }
+}
+
+/// The chosen candidate's index: the feasible one with the highest mean gain, else the one
+/// with the highest worst-box fraction within (then the higher gain). Ties keep the earlier
+/// candidate. None without candidates.
+pub fn choose(candidates: &[Candidate], within_min: f64) -> Option<usize> {
+    let feasible: Vec<usize> = (0..candidates.len())
+        .filter(|&i| candidates[i].feasible(within_min))
+        .collect();
+    let better = |a: &Candidate, b: &Candidate| -> bool {
+        if feasible.is_empty() {
+            (a.min_within(), a.mean_gain()) > (b.min_within(), b.mean_gain())
+        } else {
+            a.mean_gain() > b.mean_gain()
+        }
+    };
+    let pool: Vec<usize> = if feasible.is_empty() {
+        (0..candidates.len()).collect()
+    } else {
+        feasible.clone()
+    };
+    let mut best = *pool.first()?;
+    for &i in &pool[1..] {
+        if better(&candidates[i], &candidates[best]) {
+            best = i;
+        }
+    }
+    Some(best)
+}
+
+/// A snapshot is due after the vector step that took the run from `before` to `after`
+/// environment steps: it crossed a multiple of `snapshot_every` at or after learning starts.
+pub fn snapshot_due(cfg: &Config, before: usize, after: usize) -> bool {
+    let v = &cfg.validation;
+    v.enabled()
+        && after >= cfg.sac.learning_starts
+        && after / v.snapshot_every.max(1) > before / v.snapshot_every.max(1)
+}
+
+/// Where the snapshot at environment step `step` goes.
+pub fn snapshot_path(out: &Path, step: usize) -> PathBuf {
+    out.join("candidates").join(format!("step-{step:07}.bin"))
+}
+
+/// The candidates in `out`: the snapshots in step order, then `last` (the policy at the end,
+/// `last_blob`) and `best_probe` (the best probe episode's blob, when the run has one).
+pub fn candidates(
+    out: &Path,
+    last_blob: &Path,
+    best_probe: Option<&Path>,
+) -> Result<Vec<Candidate>> {
+    let dir = out.join("candidates");
+    let mut snaps: Vec<(String, PathBuf)> = Vec::new();
+    if dir.exists() {
+        for entry in std::fs::read_dir(&dir).at(&dir)? {
+            let p = entry.at(&dir)?.path();
+            let stem = p.file_stem().and_then(|s| s.to_str()).unwrap_or_default();
+            if stem.starts_with("step-") && p.extension().is_some_and(|x| x == "bin") {
+                snaps.push((stem.to_string(), p.clone()));
+            }
+        }
+    }
+    snaps.sort();
+    snaps.push(("last".into(), last_blob.to_path_buf()));
+    if let Some(best) = best_probe {
+        snaps.push(("best_probe".into(), best.to_path_buf()));
+    }
+    Ok(snaps
+        .into_iter()
+        .map(|(name, path)| Candidate {
+            name,
+            path,
+            scores: Vec::new(),
+        })
+        .collect())
+}
+
+/// Evaluate every candidate on every validation box (on `cfg.train.threads` workers; the
+/// scores do not depend on the split), write `validation.csv` and `validation.md`, and
+/// return the candidates with their scores and the chosen one's index.
+pub fn validate(
+    cfg: &Config,
+    out: &Path,
+    mut cands: Vec<Candidate>,
+) -> Result<(Vec<Candidate>, usize)> {
+    let v = &cfg.validation;
+    let seeds = v.box_seeds();
+    // Evaluated against the tighter limit when a margin is asked for.
+    let mut eval_cfg = cfg.clone();
+    if let DeltaMax::Pct(d) = cfg.env.delta_max {
+        eval_cfg.env.delta_max = DeltaMax::Pct((d - v.delta_margin_pp).max(0.0));
+    }
+    let boxes = seeds
+        .iter()
+        .map(|&s| crate::train::pool_box(cfg, s))
+        .collect::<Result<Vec<_>, _>>()?;
+    let jobs: Vec<(usize, usize)> = (0..cands.len())
+        .flat_map(|c| (0..seeds.len()).map(move |b| (c, b)))
+        .collect();
+    let pb = bar(jobs.len() as u64, "validation (candidate x box)");
+    let next = AtomicUsize::new(0);
+    let results: Mutex<Vec<Option<Result<BoxScore>>>> =
+        Mutex::new((0..jobs.len()).map(|_| None).collect());
+    let workers = cfg.train.threads.clamp(1, jobs.len().max(1));
+    std::thread::scope(|s| {
+        for _ in 0..workers {
+            s.spawn(|| loop {
+                let j = next.fetch_add(1, Ordering::Relaxed);
+                let Some(&(c, b)) = jobs.get(j) else { break };
+                let dir = out
+                    .join("validation")
+                    .join(&cands[c].name)
+                    .join(format!("box{}", seeds[b]));
+                let r = eval::evaluate(
+                    &eval_cfg,
+                    &cands[c].path,
+                    boxes[b].clone(),
+                    v.duration_s,
+                    v.analysis_from_s,
+                    &dir,
+                )
+                .map_err(crate::Error::from)
+                .map(|s| BoxScore {
+                    box_seed: seeds[b],
+                    power_gain: s.power_gain,
+                    delta_rainflow_pct: s.rainflow.delta_pct_mean,
+                    within_rainflow: s.rainflow.within_limit,
+                    delta_surrogate_pct: s.surrogate.delta_pct_mean,
+                    yaw_travel_max_deg_per_h: s
+                        .yaw
+                        .turbines
+                        .iter()
+                        .map(|t| t.agents.travel_deg_per_h)
+                        .fold(0.0, f64::max),
+                    yaw_reversals_max_per_h: s
+                        .yaw
+                        .turbines
+                        .iter()
+                        .map(|t| t.agents.reversals_per_h)
+                        .fold(0.0, f64::max),
+                });
+                results.lock().unwrap_or_else(|p| p.into_inner())[j] = Some(r);
+                pb.inc(1);
+            });
+        }
+    });
+    pb.finish_and_clear();
+    let results = results.into_inner().unwrap_or_else(|p| p.into_inner());
+    for (&(c, _), r) in jobs.iter().zip(results) {
+        if let Some(r) = r {
+            cands[c].scores.push(r?);
+        }
+    }
+    let chosen = choose(&cands, v.within_min).unwrap_or(0);
+    write_tables(cfg, out, &cands, chosen)?;
+    Ok((cands, chosen))
+}
+
+/// `validation.csv` and `validation.md`.
+fn write_tables(cfg: &Config, out: &Path, cands: &[Candidate], chosen: usize) -> Result<()> {
+    let v = &cfg.validation;
+    let mut csv = String::from(
+        "candidate,box_seed,power_gain,delta_rainflow_pct,within_rainflow,delta_surrogate_pct,yaw_travel_max_deg_per_h,yaw_reversals_max_per_h,chosen\n",
+    );
+    for (i, c) in cands.iter().enumerate() {
+        for s in &c.scores {
+            csv.push_str(&format!(
+                "{},{},{:.6},{:.3},{:.4},{:.3},{:.1},{:.2},{}\n",
+                c.name,
+                s.box_seed,
+                s.power_gain,
+                s.delta_rainflow_pct,
+                s.within_rainflow,
+                s.delta_surrogate_pct,
+                s.yaw_travel_max_deg_per_h,
+                s.yaw_reversals_max_per_h,
+                i == chosen
+            ));
+        }
+    }
+    let p = out.join("validation.csv");
+    std::fs::write(&p, csv).at(&p)?;
+    let limit = match cfg.env.delta_max.pct() {
+        Some(d) => format!("{:.1} pp", (d - v.delta_margin_pp).max(0.0)),
+        None => "no limit".into(),
+    };
+    let mut md = format!(
+        "# Validation\n\nEach candidate through `runtime-nostd` on validation boxes {:?} ({} s, analysis from {} s, rainflow Delta). Feasible: within {limit} over at least {:.0} % of the analysis region on every box. Exported: **{}**.\n\n| candidate | mean gain | worst box within | mean rainflow Delta | feasible |\n|---|---|---|---|---|\n",
+        v.box_seeds(),
+        v.duration_s,
+        v.analysis_from_s,
+        100.0 * v.within_min,
+        cands.get(chosen).map_or("-", |c| c.name.as_str()),
+    );
+    for c in cands {
+        let delta = c.scores.iter().map(|s| s.delta_rainflow_pct).sum::<f64>()
+            / c.scores.len().max(1) as f64;
+        md.push_str(&format!(
+            "| {} | {:+.2} % | {:.0} % | {:+.1} pp | {} |\n",
+            c.name,
+            100.0 * c.mean_gain(),
+            100.0 * c.min_within(),
+            delta,
+            if c.feasible(v.within_min) {
+                "yes"
+            } else {
+                "no"
+            }
+        ));
+    }
+    let p = out.join("validation.md");
+    std::fs::write(&p, md).at(&p)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cand(name: &str, scores: &[(f64, f64)]) -> Candidate {
+        Candidate {
+            name: name.into(),
+            path: PathBuf::new(),
+            scores: scores
+                .iter()
+                .map(|&(power_gain, within_rainflow)| BoxScore {
+                    power_gain,
+                    within_rainflow,
+                    ..BoxScore::default()
+                })
+                .collect(),
+        }
+    }
+
+    #[test]
+    fn the_best_feasible_candidate_wins_over_a_better_infeasible_one() {
+        let c = [
+            cand("a", &[(0.05, 1.0), (0.04, 0.97)]),
+            cand("b", &[(0.30, 1.0), (0.25, 0.60)]),
+            cand("c", &[(0.08, 0.96), (0.07, 1.0)]),
+            cand("d", &[(0.02, 1.0), (0.02, 1.0)]),
+        ];
+        assert_eq!(choose(&c, 0.95), Some(2));
+        // A stricter rule leaves only a and d, and a gains more.
+        assert_eq!(choose(&c, 0.97), Some(0));
+    }
+
+    #[test]
+    fn without_a_feasible_candidate_the_closest_to_feasible_wins() {
+        let c = [
+            cand("a", &[(0.30, 0.2), (0.25, 0.9)]),
+            cand("b", &[(0.05, 0.8), (0.04, 0.9)]),
+            cand("c", &[(0.06, 0.8), (0.01, 1.0)]),
+        ];
+        // b and c are both 80 % within on their worst box; c gains more on average? No:
+        // b 4.5 %, c 3.5 %: b.
+        assert_eq!(choose(&c, 0.95), Some(1));
+        assert_eq!(choose(&[], 0.95), None);
+    }
+
+    #[test]
+    fn snapshots_fall_on_multiples_of_the_interval_once_learning_started() {
+        let mut cfg = Config::default();
+        cfg.validation.boxes = 2;
+        cfg.validation.snapshot_every = 100;
+        cfg.sac.learning_starts = 250;
+        let due: Vec<usize> = (1..=40)
+            .map(|k| k * 15)
+            .filter(|&after| snapshot_due(&cfg, after - 15, after))
+            .collect();
+        assert_eq!(due, vec![300, 405, 510, 600]);
+        cfg.validation.boxes = 0;
+        assert!(
+            !snapshot_due(&cfg, 285, 300),
+            "off without validation boxes"
+        );
+    }
+}

@@ -290,6 +290,75 @@ fn write_tables(cfg: &Config, out: &Path, cands: &[Candidate], chosen: usize) ->
     std::fs::write(&p, md).at(&p)
 }
 
+/// What a finished run's validation chose, read back from its `validation.csv` (for the
+/// study's report).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Outcome {
+    /// The exported candidate's name.
+    pub exported: String,
+    /// Its mean power gain over the validation boxes.
+    pub mean_gain: f64,
+    /// Its worst box's fraction within the limit.
+    pub min_within: f64,
+    /// Candidates that were feasible, of all candidates.
+    pub feasible: usize,
+    /// All candidates.
+    pub candidates: usize,
+    /// Validation boxes.
+    pub boxes: usize,
+}
+
+/// Read `<run>/validation.csv` (None when the run was not validated), judging feasibility by
+/// `within_min`.
+pub fn read_outcome(run: &Path, within_min: f64) -> Result<Option<Outcome>> {
+    let p = run.join("validation.csv");
+    if !p.exists() {
+        return Ok(None);
+    }
+    let text = std::fs::read_to_string(&p).at(&p)?;
+    let mut cands: Vec<(String, Candidate, bool)> = Vec::new();
+    for (k, line) in text.lines().enumerate().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        let bad = || crate::error::malformed(&p, format!("line {}: {line}", k + 1));
+        if f.len() < 9 {
+            return Err(bad());
+        }
+        let num = |i: usize| f[i].parse::<f64>().map_err(|_| bad());
+        let score = BoxScore {
+            box_seed: f[1].parse().map_err(|_| bad())?,
+            power_gain: num(2)?,
+            delta_rainflow_pct: num(3)?,
+            within_rainflow: num(4)?,
+            delta_surrogate_pct: num(5)?,
+            yaw_travel_max_deg_per_h: num(6)?,
+            yaw_reversals_max_per_h: num(7)?,
+        };
+        match cands.iter_mut().find(|c| c.0 == f[0]) {
+            Some(c) => c.1.scores.push(score),
+            None => cands.push((
+                f[0].to_string(),
+                Candidate {
+                    name: f[0].to_string(),
+                    path: PathBuf::new(),
+                    scores: vec![score],
+                },
+                f[8] == "true",
+            )),
+        }
+    }
+    let Some(chosen) = cands.iter().find(|c| c.2) else {
+        return Err(crate::error::malformed(&p, "no candidate marked chosen"));
+    };
+    Ok(Some(Outcome {
+        exported: chosen.0.clone(),
+        mean_gain: chosen.1.mean_gain(),
+        min_within: chosen.1.min_within(),
+        feasible: cands.iter().filter(|c| c.1.feasible(within_min)).count(),
+        candidates: cands.len(),
+        boxes: chosen.1.scores.len(),
+    }))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

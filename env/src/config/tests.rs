@@ -156,6 +156,25 @@ fn values_that_mean_nothing_are_refused_by_key() {
             "[env]\naction_mode = \"yaw_change\"\n[train]\nwarm_start_yaw_deg = [7.0, -21.0, 0.0]",
             "train.warm_start_yaw_deg",
         ),
+        // Validation boxes must be unseen: 30..=33 overlap the pool 1..=60.
+        ("[validation]\nboxes = 4\nbox_seed = 30", "validation boxes"),
+        (
+            "[validation]\nboxes = 2\nsnapshot_every = 0",
+            "validation.snapshot_every",
+        ),
+        (
+            "[validation]\nboxes = 2\nwithin_min = 1.5",
+            "validation.within_min",
+        ),
+        (
+            "[validation]\nboxes = 2\nduration_s = 500.0\nanalysis_from_s = 1000.0",
+            "validation.duration_s",
+        ),
+        (
+            "[validation]\nboxes = 2\ndelta_margin_pp = -1.0",
+            "validation.delta_margin_pp",
+        ),
+        ("[validation]\nbox = 2", "box"),
     ] {
         let e = Config::from_toml(toml).expect_err(toml).to_string();
         assert!(e.contains(key), "{toml}: {e}");
@@ -174,6 +193,7 @@ fn values_that_mean_nothing_are_refused_by_key() {
         "grid9.toml",
         "paper-lagrangian.toml",
         "paper-lagrangian-blind-yaw.toml",
+        "paper-lagrangian-validated.toml",
         "ablation/lagrangian-no-yaw-term.toml",
         "ablation/penalty-power-units.toml",
     ] {

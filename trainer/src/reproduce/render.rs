@@ -13,8 +13,10 @@ use std::path::{Path, PathBuf};
 
 /// `runs.csv`'s header. The columns up to `train_wall_s` are the original ones (yaw travel
 /// and reversals summed over the turbines); the per-turbine maxima of the agents' yaw
-/// activity and the final multiplier follow (empty where the run has none).
-pub const RUNS_CSV_HEADER: &str = "run,delta_max,seed,power_gain,delta_rainflow_pct,delta_surrogate_pct,within_rainflow,within_surrogate,final_r_power,yaw_travel_deg_per_h,yaw_reversals_per_h,train_wall_s,yaw_travel_max_deg_per_h,yaw_reversals_max_per_h,yaw_duty_max,final_lambda";
+/// activity, the final multiplier and, for a validated run, the exported candidate with its
+/// validation-box mean gain and worst-box fraction within follow (empty where the run has
+/// none).
+pub const RUNS_CSV_HEADER: &str = "run,delta_max,seed,power_gain,delta_rainflow_pct,delta_surrogate_pct,within_rainflow,within_surrogate,final_r_power,yaw_travel_deg_per_h,yaw_reversals_per_h,train_wall_s,yaw_travel_max_deg_per_h,yaw_reversals_max_per_h,yaw_duty_max,final_lambda,exported,validation_gain,validation_within_min";
 
 /// A number with `prec` decimals, or an empty field for NaN / None.
 fn field(v: Option<f64>, prec: usize) -> String {
@@ -30,7 +32,7 @@ pub fn runs_csv_line(r: &RunResult) -> String {
     let max = y.agents_max();
     let duty = has.then(|| y.turbines.iter().map(|t| t.agents.duty).fold(0.0, f64::max));
     format!(
-        "{},{},{},{:.6},{:.3},{:.3},{:.4},{:.4},{:.6},{},{},{:.1},{},{},{},{}",
+        "{},{},{},{:.6},{:.3},{:.3},{:.4},{:.4},{:.6},{},{},{:.1},{},{},{},{},{},{},{}",
         r.spec.name,
         delta_label(&r.spec.delta_max),
         r.spec.seed,
@@ -47,6 +49,9 @@ pub fn runs_csv_line(r: &RunResult) -> String {
         field(max.map(|m| m.1), 2),
         field(duty, 4),
         field(r.lambda.as_ref().map(LambdaTrace::final_lambda), 6),
+        r.validation.as_ref().map_or("", |v| v.exported.as_str()),
+        field(r.validation.as_ref().map(|v| v.mean_gain), 6),
+        field(r.validation.as_ref().map(|v| v.min_within), 4),
     )
 }
 
@@ -81,6 +86,7 @@ pub fn markdown(rep: &Report) -> Result<String> {
     yaw_section(rep, &mut md);
     super::other_boxes::section(rep, &mut md);
     super::deployment_band::section(rep, &mut md);
+    validation_section(rep, &mut md);
     lambda_section(rep, &mut md);
     figures_section(rep, &mut md);
     findings(rep, &mut md);
@@ -96,6 +102,45 @@ pub fn markdown(rep: &Report) -> Result<String> {
          `study.toml` (the plan). The run folders (`runs/`) are not committed."
     );
     Ok(md)
+}
+
+/// How each validated run's choice on the validation boxes carried to the study's box.
+fn validation_section(rep: &Report, md: &mut String) {
+    let runs: Vec<&RunResult> = rep
+        .results
+        .iter()
+        .filter(|r| r.validation.is_some())
+        .collect();
+    if runs.is_empty() {
+        return;
+    }
+    let _ = writeln!(
+        md,
+        "\n## The exported snapshot, chosen on validation boxes\n\n\
+         Each run's `policy.bin` is the candidate (a snapshot every `validation.snapshot_every` \
+         steps, the last policy, the best probe episode's) that gained most on the validation \
+         boxes while within the limit by rainflow over `validation.within_min` of the analysis \
+         region on every one of them (`<run>/validation.csv`, `trainer/src/validation.rs`); the \
+         study's box took no part in the choice. Beside it, what that policy does on the \
+         study's box.\n\n\
+         | run | exported | feasible candidates | validation boxes: mean gain | worst box within | study's box: gain | within |\n\
+         |---|---|---|---|---|---|---|"
+    );
+    for r in runs {
+        let v = r.validation.as_ref().expect("filtered");
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} of {} | {:+.2} % | {:.0} % | {:+.2} % | {:.0} % |",
+            r.spec.name,
+            v.exported,
+            v.feasible,
+            v.candidates,
+            100.0 * v.mean_gain,
+            100.0 * v.min_within,
+            100.0 * r.eval.power_gain,
+            100.0 * r.eval.rainflow.within_limit,
+        );
+    }
 }
 
 fn header(rep: &Report, md: &mut String) {

@@ -60,6 +60,8 @@ pub struct RunResult {
     /// The Lagrange multiplier's trajectory (None: `metrics.csv` has no `lambda`, a penalty
     /// run).
     pub lambda: Option<LambdaTrace>,
+    /// What `[validation]` exported (None: the run was not validated).
+    pub validation: Option<crate::validation::Outcome>,
 }
 
 /// A CSV file as (header, rows of numbers; non-numbers and empty cells become NaN).
@@ -198,6 +200,11 @@ pub fn read_run(spec: RunSpec, dir: &Path, eval_dir: &Path) -> Result<RunResult>
         f64::NAN
     };
     let (curve, lambda) = read_metrics(dir)?;
+    let within_min = match dir.join("config.toml") {
+        p if p.exists() => crate::config::Config::load(&p)?.0.validation.within_min,
+        _ => crate::config::ValidationConfig::default().within_min,
+    };
+    let validation = crate::validation::read_outcome(dir, within_min)?;
     let tail = &curve[curve.len() - (curve.len() / 10).max(1).min(curve.len())..];
     let final_r_power = tail.iter().map(|c| c.1).sum::<f64>() / tail.len().max(1) as f64;
     Ok(RunResult {
@@ -207,6 +214,7 @@ pub fn read_run(spec: RunSpec, dir: &Path, eval_dir: &Path) -> Result<RunResult>
         final_r_power,
         curve,
         lambda,
+        validation,
     })
 }
 
@@ -378,6 +386,7 @@ mod tests {
             final_r_power: r,
             curve: vec![],
             lambda: None,
+            validation: None,
         };
         let runs = [mk(1, 0.3), mk(2, 0.1), mk(3, 0.2)];
         let refs: Vec<&RunResult> = runs.iter().collect();

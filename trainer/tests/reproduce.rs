@@ -33,6 +33,14 @@ fn study(cfg_path: &Path) -> Study {
     s
 }
 
+/// The column of `name` in runs.csv.
+fn runs_csv_column(name: &str) -> usize {
+    reproduce::render::RUNS_CSV_HEADER
+        .split(',')
+        .position(|c| c == name)
+        .unwrap()
+}
+
 /// runs.csv without the wall-time column.
 fn results(out: &Path) -> Vec<String> {
     let text = std::fs::read_to_string(out.join("runs.csv")).unwrap();
@@ -76,6 +84,12 @@ fn study_runs_skips_resumes_and_reports() {
     std::fs::create_dir_all(&root).unwrap();
     let mut cfg = tiny(&root.join("boxes"));
     cfg.train.total_steps = 30;
+    // Every run exports the snapshot chosen on one validation box (the report's section).
+    cfg.validation.boxes = 1;
+    cfg.validation.box_seed = 50;
+    cfg.validation.snapshot_every = 10;
+    cfg.validation.duration_s = 200.0;
+    cfg.validation.analysis_from_s = 100.0;
     let cfg_path = root.join("tiny.toml");
     std::fs::write(&cfg_path, toml::to_string(&cfg).unwrap()).unwrap();
     let exe = Path::new(env!("CARGO_BIN_EXE_trainer"));
@@ -314,6 +328,18 @@ fn study_runs_skips_resumes_and_reports() {
     assert!(text.contains("evaluated runs keep every turbine within both limits"));
     let runs_csv = std::fs::read_to_string(a.join("runs.csv")).unwrap();
     assert!(runs_csv.starts_with(reproduce::render::RUNS_CSV_HEADER));
+    // The validated choice: named in runs.csv and in the report, one row per run.
+    let exported = runs_csv_column("exported");
+    assert!(text.contains("## The exported snapshot, chosen on validation boxes"));
+    for line in runs_csv.lines().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        let (run, name) = (f[0], f[exported]);
+        assert!(
+            name == "last" || name.starts_with("step-"),
+            "{line}: exported {name:?}"
+        );
+        assert!(text.contains(&format!("| {run} | {name} | ")), "{text}");
+    }
     // Penalty runs: no multiplier.
     assert!(text.contains("## Lagrange multiplier") && text.contains("used the paper's penalty"));
     assert!(!a.join("figures/lambda_dmax-20.png").exists());

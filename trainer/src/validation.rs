@@ -15,9 +15,9 @@
 //! has started (`candidates/step-<N>.bin`, written at the same steps when a run resumes), the
 //! policy at the run's end and, with `lagrangian.export = "best_probe"`, the best probe
 //! episode's. Rule ([`choose`]): among the candidates within Delta_max - `delta_margin_pp`
-//! over at least `within_min` of the analysis region on every validation box, the highest
-//! mean power gain; if none is, the one closest to feasible (highest worst-box fraction
-//! within). Written: `validation.csv` (one row per candidate and box), `validation.md`, and
+//! over at least `within_min` of the analysis region on every validation box (and, with
+//! `yaw_caps`, every turbine within the owner's 90 deg/h and 12 reversals/h there), the
+//! highest mean power gain; if none is, the one closest to feasible. Written: `validation.csv` (one row per candidate and box), `validation.md`, and
 //! every evaluation's folder under `validation/`.
 
 use crate::config::{Config, DeltaMax};
@@ -72,38 +72,80 @@ impl Candidate {
             .fold(f64::INFINITY, f64::min)
     }
 
-    /// Within the limit over at least `within_min` of the region on every box.
-    pub fn feasible(&self, within_min: f64) -> bool {
-        !self.scores.is_empty() && self.min_within() >= within_min
+    /// Within the limit over at least `rule.within_min` of the region on every box.
+    pub fn feasible(&self, rule: &Rule) -> bool {
+        !self.scores.is_empty() && self.min_within() >= rule.within_min
+    }
+
+    /// Every turbine within the owner's yaw caps on every box (true when the rule has none).
+    pub fn yaw_within_caps(&self, rule: &Rule) -> bool {
+        rule.yaw_caps.is_none_or(|(travel, reversals)| {
+            self.scores.iter().all(|s| {
+                s.yaw_travel_max_deg_per_h <= travel && s.yaw_reversals_max_per_h <= reversals
+            })
+        })
     }
 }
 
-/// The chosen candidate's index: the feasible one with the highest mean gain, else the one
-/// with the highest worst-box fraction within (then the higher gain). Ties keep the earlier
-/// candidate. None without candidates.
-pub fn choose(candidates: &[Candidate], within_min: f64) -> Option<usize> {
-    let feasible: Vec<usize> = (0..candidates.len())
-        .filter(|&i| candidates[i].feasible(within_min))
-        .collect();
-    let better = |a: &Candidate, b: &Candidate| -> bool {
-        if feasible.is_empty() {
-            (a.min_within(), a.mean_gain()) > (b.min_within(), b.mean_gain())
-        } else {
-            a.mean_gain() > b.mean_gain()
-        }
-    };
-    let pool: Vec<usize> = if feasible.is_empty() {
-        (0..candidates.len()).collect()
-    } else {
-        feasible.clone()
-    };
-    let mut best = *pool.first()?;
-    for &i in &pool[1..] {
-        if better(&candidates[i], &candidates[best]) {
-            best = i;
+/// What makes a candidate acceptable (`[validation]`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Rule {
+    /// The least fraction of the analysis region within the limit, on every box.
+    pub within_min: f64,
+    /// With `validation.yaw_caps`: the busiest turbine's travel (deg/h) and reversals (1/h)
+    /// at most these on every box.
+    pub yaw_caps: Option<(f64, f64)>,
+}
+
+impl Rule {
+    /// The rule of a config.
+    pub fn of(cfg: &Config) -> Self {
+        let v = &cfg.validation;
+        Rule {
+            within_min: v.within_min,
+            yaw_caps: v.yaw_caps.then_some((
+                eval::activity::MAX_TRAVEL_DEG_PER_H,
+                eval::activity::MAX_REVERSALS_PER_H,
+            )),
         }
     }
-    Some(best)
+}
+
+/// The chosen candidate's index, in tiers: among those within the load limit and the yaw
+/// caps, the highest mean gain; else among those within the load limit; else the one with
+/// the highest worst-box fraction within (then the higher gain). Ties keep the earlier
+/// candidate. None without candidates.
+pub fn choose(candidates: &[Candidate], rule: &Rule) -> Option<usize> {
+    let all: Vec<usize> = (0..candidates.len()).collect();
+    let load: Vec<usize> = all
+        .iter()
+        .copied()
+        .filter(|&i| candidates[i].feasible(rule))
+        .collect();
+    let both: Vec<usize> = load
+        .iter()
+        .copied()
+        .filter(|&i| candidates[i].yaw_within_caps(rule))
+        .collect();
+    let by_gain = |pool: &[usize]| -> Option<usize> {
+        let mut best = *pool.first()?;
+        for &i in &pool[1..] {
+            if candidates[i].mean_gain() > candidates[best].mean_gain() {
+                best = i;
+            }
+        }
+        Some(best)
+    };
+    by_gain(&both).or_else(|| by_gain(&load)).or_else(|| {
+        let key = |i: usize| (candidates[i].min_within(), candidates[i].mean_gain());
+        let mut best = *all.first()?;
+        for &i in &all[1..] {
+            if key(i) > key(best) {
+                best = i;
+            }
+        }
+        Some(best)
+    })
 }
 
 /// A snapshot is due after the vector step that took the run from `before` to `after`
@@ -229,7 +271,7 @@ pub fn validate(
             cands[c].scores.push(r?);
         }
     }
-    let chosen = choose(&cands, v.within_min).unwrap_or(0);
+    let chosen = choose(&cands, &Rule::of(cfg)).unwrap_or(0);
     write_tables(cfg, out, &cands, chosen)?;
     Ok((cands, chosen))
 }
@@ -279,7 +321,7 @@ fn write_tables(cfg: &Config, out: &Path, cands: &[Candidate], chosen: usize) ->
             100.0 * c.mean_gain(),
             100.0 * c.min_within(),
             delta,
-            if c.feasible(v.within_min) {
+            if c.feasible(&Rule::of(cfg)) && c.yaw_within_caps(&Rule::of(cfg)) {
                 "yes"
             } else {
                 "no"
@@ -309,8 +351,8 @@ pub struct Outcome {
 }
 
 /// Read `<run>/validation.csv` (None when the run was not validated), judging feasibility by
-/// `within_min`.
-pub fn read_outcome(run: &Path, within_min: f64) -> Result<Option<Outcome>> {
+/// `rule`.
+pub fn read_outcome(run: &Path, rule: &Rule) -> Result<Option<Outcome>> {
     let p = run.join("validation.csv");
     if !p.exists() {
         return Ok(None);
@@ -353,7 +395,10 @@ pub fn read_outcome(run: &Path, within_min: f64) -> Result<Option<Outcome>> {
         exported: chosen.0.clone(),
         mean_gain: chosen.1.mean_gain(),
         min_within: chosen.1.min_within(),
-        feasible: cands.iter().filter(|c| c.1.feasible(within_min)).count(),
+        feasible: cands
+            .iter()
+            .filter(|c| c.1.feasible(rule) && c.1.yaw_within_caps(rule))
+            .count(),
         candidates: cands.len(),
         boxes: chosen.1.scores.len(),
     }))
@@ -378,6 +423,40 @@ mod tests {
         }
     }
 
+    fn rule(within_min: f64) -> Rule {
+        Rule {
+            within_min,
+            yaw_caps: None,
+        }
+    }
+
+    #[test]
+    fn with_yaw_caps_a_quiet_feasible_candidate_wins_over_a_busier_one() {
+        let mut c = [
+            cand("busy", &[(0.10, 1.0), (0.09, 1.0)]),
+            cand("quiet", &[(0.06, 1.0), (0.05, 0.99)]),
+            cand("over", &[(0.30, 0.5), (0.30, 0.5)]),
+        ];
+        for s in &mut c[0].scores {
+            s.yaw_travel_max_deg_per_h = 120.0;
+            s.yaw_reversals_max_per_h = 8.0;
+        }
+        c[1].scores[1].yaw_reversals_max_per_h = 12.0;
+        let caps = Rule {
+            within_min: 0.95,
+            yaw_caps: Some((90.0, 12.0)),
+        };
+        assert_eq!(
+            choose(&c, &rule(0.95)),
+            Some(0),
+            "no caps: the gain decides"
+        );
+        assert_eq!(choose(&c, &caps), Some(1));
+        // No quiet one: the load limit still decides before the gain.
+        c[1].scores[0].yaw_reversals_max_per_h = 13.0;
+        assert_eq!(choose(&c, &caps), Some(0));
+    }
+
     #[test]
     fn the_best_feasible_candidate_wins_over_a_better_infeasible_one() {
         let c = [
@@ -386,9 +465,9 @@ mod tests {
             cand("c", &[(0.08, 0.96), (0.07, 1.0)]),
             cand("d", &[(0.02, 1.0), (0.02, 1.0)]),
         ];
-        assert_eq!(choose(&c, 0.95), Some(2));
+        assert_eq!(choose(&c, &rule(0.95)), Some(2));
         // A stricter rule leaves only a and d, and a gains more.
-        assert_eq!(choose(&c, 0.97), Some(0));
+        assert_eq!(choose(&c, &rule(0.97)), Some(0));
     }
 
     #[test]
@@ -398,10 +477,9 @@ mod tests {
             cand("b", &[(0.05, 0.8), (0.04, 0.9)]),
             cand("c", &[(0.06, 0.8), (0.01, 1.0)]),
         ];
-        // b and c are both 80 % within on their worst box; c gains more on average? No:
-        // b 4.5 %, c 3.5 %: b.
-        assert_eq!(choose(&c, 0.95), Some(1));
-        assert_eq!(choose(&[], 0.95), None);
+        // b and c are both 80 % within on their worst box; b gains 4.5 %, c 3.5 %.
+        assert_eq!(choose(&c, &rule(0.95)), Some(1));
+        assert_eq!(choose(&[], &rule(0.95)), None);
     }
 
     #[test]

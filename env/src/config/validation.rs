@@ -33,6 +33,11 @@ pub struct ValidationConfig {
     /// A snapshot is feasible when its rainflow Delta stays within Delta_max over at least
     /// this fraction of the analysis region on every validation box (issue 18's 95 %).
     pub within_min: f64,
+    /// A snapshot must also keep every turbine within the owner's yaw caps (90 deg/h travel,
+    /// 12 direction reversals/h: `eval::activity`) on every validation box; when none does,
+    /// the load limit alone decides.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub yaw_caps: bool,
     /// Keep this many percent points below Delta_max on the validation boxes (0: the limit
     /// itself): a margin for the spread of Delta between boxes under the same policy.
     #[serde(skip_serializing_if = "is_default")]
@@ -48,6 +53,7 @@ impl Default for ValidationConfig {
             duration_s: 3000.0,
             analysis_from_s: 1000.0,
             within_min: 0.95,
+            yaw_caps: false,
             delta_margin_pp: 0.0,
         }
     }

@@ -200,11 +200,11 @@ pub fn read_run(spec: RunSpec, dir: &Path, eval_dir: &Path) -> Result<RunResult>
         f64::NAN
     };
     let (curve, lambda) = read_metrics(dir)?;
-    let within_min = match dir.join("config.toml") {
-        p if p.exists() => crate::config::Config::load(&p)?.0.validation.within_min,
-        _ => crate::config::ValidationConfig::default().within_min,
+    let rule = match dir.join("config.toml") {
+        p if p.exists() => crate::validation::Rule::of(&crate::config::Config::load(&p)?.0),
+        _ => crate::validation::Rule::of(&crate::config::Config::default()),
     };
-    let validation = crate::validation::read_outcome(dir, within_min)?;
+    let validation = crate::validation::read_outcome(dir, &rule)?;
     let tail = &curve[curve.len() - (curve.len() / 10).max(1).min(curve.len())..];
     let final_r_power = tail.iter().map(|c| c.1).sum::<f64>() / tail.len().max(1) as f64;
     Ok(RunResult {

@@ -24,6 +24,10 @@ pub struct EvalArgs {
     /// Start of the analysis region, s.
     #[arg(long, default_value_t = 1000.0)]
     analysis_from: f64,
+    /// Another blob of the run to evaluate (a validation candidate, `last_policy.bin`)
+    /// instead of its `policy.bin`; the results go to `<run>/eval-<box>-<blob stem>/`.
+    #[arg(long)]
+    policy: Option<PathBuf>,
 }
 
 impl EvalArgs {
@@ -34,10 +38,27 @@ impl EvalArgs {
             box_seed,
             duration,
             analysis_from,
+            policy,
         } = self;
         let run = resolve_run(run)?;
         let (cfg, _) = Config::load(&run.join("config.toml"))?;
-        let out = run.join(eval::eval_dir_name(box_file.as_deref(), box_seed));
+        let mut dir = eval::eval_dir_name(box_file.as_deref(), box_seed);
+        if let Some(p) = &policy {
+            let stem = p.file_stem().and_then(|s| s.to_str()).unwrap_or("policy");
+            let stem: String = stem
+                .chars()
+                .map(|c| {
+                    if c.is_ascii_alphanumeric() || "-_.".contains(c) {
+                        c
+                    } else {
+                        '_'
+                    }
+                })
+                .collect();
+            dir = format!("{dir}-{stem}");
+        }
+        let out = run.join(dir);
+        let blob = policy.unwrap_or_else(|| run.join("policy.bin"));
         let (turb, seed_used) = match box_file {
             Some(p) => (wakesteer_sim::TurbulenceBox::open(&p, true)?.shared(), None),
             None => {
@@ -45,14 +66,7 @@ impl EvalArgs {
                 (train::pool_box(&cfg, box_seed)?, Some(box_seed))
             }
         };
-        let s = eval::evaluate(
-            &cfg,
-            &run.join("policy.bin"),
-            turb,
-            duration,
-            analysis_from,
-            &out,
-        )?;
+        let s = eval::evaluate(&cfg, &blob, turb, duration, analysis_from, &out)?;
         let table = s.markdown(&run, seed_used, duration, analysis_from, &cfg);
         std::fs::write(out.join("summary.md"), &table)?;
         print!("{table}");

@@ -13,7 +13,7 @@
 
 use crate::best_probe::ProbeTracker;
 use crate::checkpoint;
-use crate::config::{Config, PolicyExport};
+use crate::config::{Config, CostPooling, PolicyExport};
 use crate::env::{header_for, FarmEnv, StepResult};
 use crate::error::{Error, IoAt, Result};
 use crate::lagrangian::Multiplier;
@@ -291,7 +291,15 @@ fn store(
             0 => &signals[..],
             p => &signals[..p.min(signals.len())],
         };
-        let pooled = measured.iter().map(|s| s.cost as f64).sum::<f64>() / measured.len() as f64;
+        let pooled = match cfg.lagrangian.cost_pooling {
+            CostPooling::Mean => {
+                measured.iter().map(|s| s.cost as f64).sum::<f64>() / measured.len() as f64
+            }
+            CostPooling::Max => measured
+                .iter()
+                .map(|s| s.cost as f64)
+                .fold(f64::NEG_INFINITY, f64::max),
+        };
         let warmup = multiplier_warmup(cfg);
         l.multiplier
             .observe(&cfg.lagrangian, pooled, l.global_step >= warmup);

@@ -50,6 +50,39 @@ fn the_best_feasible_probe_episode_is_exported_and_resumed() {
     let _ = std::fs::remove_dir_all(dir.parent().unwrap());
 }
 
+/// `lagrangian.cost_pooling = "max"`: the multiplier takes the worst environment's cost of
+/// each step (here every environment's: no probes); it resumes bit for bit, its first
+/// measured cost is at least the mean-pooled run's (the same first step), and it changes
+/// what the multiplier does.
+#[test]
+fn a_worst_box_pooled_multiplier_resumes_bit_for_bit_and_reads_at_least_the_mean() {
+    let _g = TORCH_RNG.lock().unwrap_or_else(|e| e.into_inner());
+    fn no_probes(cache: &std::path::Path) -> wakesteer_trainer::config::Config {
+        let mut c = tiny_lagrangian(cache);
+        c.lagrangian.probe_envs = 0;
+        c
+    }
+    let dir = resumes_bit_for_bit("max-pooling", |cache| {
+        let mut c = no_probes(cache);
+        c.lagrangian.cost_pooling = wakesteer_trainer::config::CostPooling::Max;
+        c
+    });
+    let mean_dir = dir.parent().unwrap().join("mean");
+    let cfg = no_probes(&dir.parent().unwrap().join("boxes"));
+    train_steps(&cfg, "tiny", &mean_dir, 30, false).unwrap();
+    let column = |d: &std::path::Path, name: &str| -> Vec<f64> {
+        let text = std::fs::read_to_string(d.join("metrics.csv")).unwrap();
+        let mut lines = text.lines();
+        let c = lines.next().unwrap().split(',').position(|h| h == name).unwrap();
+        lines.map(|l| l.split(',').nth(c).unwrap().parse().unwrap()).collect()
+    };
+    let (cost_max, cost_mean) = (column(&dir, "cost"), column(&mean_dir, "cost"));
+    assert!(cost_max[0] >= cost_mean[0], "{} < {}", cost_max[0], cost_mean[0]);
+    assert_ne!(cost_max, cost_mean, "the pooling changed nothing");
+    assert_ne!(column(&dir, "lambda"), column(&mean_dir, "lambda"));
+    let _ = std::fs::remove_dir_all(dir.parent().unwrap());
+}
+
 /// `[validation]`: snapshots every few steps, each evaluated through the runtime on two
 /// validation boxes; `policy.bin` is the chosen candidate's bytes, the choice follows the
 /// rule from `validation.csv`'s scores, and a resumed run writes the same snapshots,

@@ -225,6 +225,26 @@ pub struct LagrangianConfig {
     /// With `cost = "delta_excess"`: the fraction of Delta_max above which Delta costs.
     #[serde(skip_serializing_if = "is_point_nine")]
     pub excess_from: f64,
+    /// How the measured costs of one vector step become the multiplier's: `"mean"` over the
+    /// probe environments (the default) or `"max"`, the worst probe's. Every probe runs on
+    /// its own box, and Delta under the same policy differs between boxes by about 5 pp (one
+    /// standard deviation, `reports/pilots/validated`): with the mean, half the boxes may
+    /// break the limit while the pool's average keeps it; the worst of the probes pushes
+    /// lambda until the policy keeps it on the higher-load boxes too.
+    #[serde(skip_serializing_if = "is_default")]
+    pub cost_pooling: CostPooling,
+}
+
+/// How one vector step's measured costs are pooled for the multiplier (`[lagrangian]
+/// cost_pooling`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CostPooling {
+    /// Their mean.
+    #[default]
+    Mean,
+    /// Their maximum (the worst box).
+    Max,
 }
 
 /// The Lagrangian method's per-step cost (`[lagrangian] cost`).
@@ -272,6 +292,7 @@ impl Default for LagrangianConfig {
             critic_sees_cost: false,
             cost: CostKind::DeltaRatio,
             excess_from: 0.9,
+            cost_pooling: CostPooling::Mean,
         }
     }
 }

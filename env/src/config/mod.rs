@@ -11,7 +11,7 @@ mod validation;
 
 pub use env::{ActionMode, DelEstimator, DeltaMax, DeltaMaxName, EnvConfig};
 pub use learning::{
-    ConstraintMethod, CostKind, LagrangianConfig, PolicyExport, SacConfig, TrainConfig,
+    ConstraintMethod, CostKind, CostPooling, LagrangianConfig, PolicyExport, SacConfig, TrainConfig,
 };
 pub use validation::ValidationConfig;
 

@@ -73,11 +73,23 @@ fn a_worst_box_pooled_multiplier_resumes_bit_for_bit_and_reads_at_least_the_mean
     let column = |d: &std::path::Path, name: &str| -> Vec<f64> {
         let text = std::fs::read_to_string(d.join("metrics.csv")).unwrap();
         let mut lines = text.lines();
-        let c = lines.next().unwrap().split(',').position(|h| h == name).unwrap();
-        lines.map(|l| l.split(',').nth(c).unwrap().parse().unwrap()).collect()
+        let c = lines
+            .next()
+            .unwrap()
+            .split(',')
+            .position(|h| h == name)
+            .unwrap();
+        lines
+            .map(|l| l.split(',').nth(c).unwrap().parse().unwrap())
+            .collect()
     };
     let (cost_max, cost_mean) = (column(&dir, "cost"), column(&mean_dir, "cost"));
-    assert!(cost_max[0] >= cost_mean[0], "{} < {}", cost_max[0], cost_mean[0]);
+    assert!(
+        cost_max[0] >= cost_mean[0],
+        "{} < {}",
+        cost_max[0],
+        cost_mean[0]
+    );
     assert_ne!(cost_max, cost_mean, "the pooling changed nothing");
     assert_ne!(column(&dir, "lambda"), column(&mean_dir, "lambda"));
     let _ = std::fs::remove_dir_all(dir.parent().unwrap());

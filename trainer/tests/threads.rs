@@ -61,10 +61,15 @@ fn new_keys_at_their_defaults_train_the_same_bits() {
     let text = text.replace("[env]\n", "[env]\nyaw_deadband_deg = 0.0\n");
     // `[lagrangian]` is only written when it differs from its defaults.
     let text = if text.contains("[lagrangian]\n") {
-        text.replace("[lagrangian]\n", "[lagrangian]\nki_below_target = 0.0\n")
+        text.replace(
+            "[lagrangian]\n",
+            "[lagrangian]\nki_below_target = 0.0\ncost_pooling = \"mean\"\n",
+        )
     } else {
-        format!("{text}\n[lagrangian]\nki_below_target = 0.0\n")
+        format!("{text}\n[lagrangian]\nki_below_target = 0.0\ncost_pooling = \"mean\"\n")
     };
+    // `[validation]` is off with no boxes, whatever else it says.
+    let text = format!("{text}\n[validation]\nboxes = 0\nwithin_min = 0.95\n");
     let spelled = wakesteer_trainer::config::Config::from_toml(&text).unwrap();
     assert_eq!(spelled, plain);
     let (a, b) = (root.join("plain"), root.join("spelled"));

@@ -142,7 +142,9 @@ fn a_validated_run_exports_its_best_validated_snapshot_and_resumes_bit_for_bit()
         .map(|l| l.split(',').collect())
         .collect();
     assert_eq!(rows.len(), 6 * 2, "{csv}");
-    let mut per: Vec<(String, Vec<(f64, f64)>, bool)> = Vec::new();
+    // Per candidate: its name, (gain, within) per box, and whether it was chosen.
+    type Scores = (String, Vec<(f64, f64)>, bool);
+    let mut per: Vec<Scores> = Vec::new();
     for r in &rows {
         let (gain, within): (f64, f64) = (r[2].parse().unwrap(), r[4].parse().unwrap());
         assert!(gain.is_finite() && (0.0..=1.0).contains(&within), "{r:?}");
@@ -151,7 +153,7 @@ fn a_validated_run_exports_its_best_validated_snapshot_and_resumes_bit_for_bit()
             None => per.push((r[0].to_string(), vec![(gain, within)], r[8] == "true")),
         }
     }
-    let chosen: Vec<&(String, Vec<(f64, f64)>, bool)> = per.iter().filter(|p| p.2).collect();
+    let chosen: Vec<&Scores> = per.iter().filter(|p| p.2).collect();
     assert_eq!(chosen.len(), 1, "{csv}");
     let mean = |v: &[(f64, f64)]| v.iter().map(|x| x.0).sum::<f64>() / v.len() as f64;
     let worst = |v: &[(f64, f64)]| v.iter().map(|x| x.1).fold(f64::INFINITY, f64::min);

@@ -24,9 +24,8 @@ use crate::config::{Config, DeltaMax};
 use crate::error::{IoAt, Result};
 use crate::eval;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::Mutex;
 use wakesteer_plot::progress::bar;
+use wakesteer_sim::parallel::map_in_order;
 
 /// One candidate on one validation box.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -218,58 +217,37 @@ pub fn validate(
         .flat_map(|c| (0..seeds.len()).map(move |b| (c, b)))
         .collect();
     let pb = bar(jobs.len() as u64, "validation (candidate x box)");
-    let next = AtomicUsize::new(0);
-    let results: Mutex<Vec<Option<Result<BoxScore>>>> =
-        Mutex::new((0..jobs.len()).map(|_| None).collect());
     let workers = cfg.train.threads.clamp(1, jobs.len().max(1));
-    std::thread::scope(|s| {
-        for _ in 0..workers {
-            s.spawn(|| loop {
-                let j = next.fetch_add(1, Ordering::Relaxed);
-                let Some(&(c, b)) = jobs.get(j) else { break };
-                let dir = out
-                    .join("validation")
-                    .join(&cands[c].name)
-                    .join(format!("box{}", seeds[b]));
-                let r = eval::evaluate(
-                    &eval_cfg,
-                    &cands[c].path,
-                    boxes[b].clone(),
-                    v.duration_s,
-                    v.analysis_from_s,
-                    &dir,
-                )
-                .map_err(crate::Error::from)
-                .map(|s| BoxScore {
-                    box_seed: seeds[b],
-                    power_gain: s.power_gain,
-                    delta_rainflow_pct: s.rainflow.delta_pct_mean,
-                    within_rainflow: s.rainflow.within_limit,
-                    delta_surrogate_pct: s.surrogate.delta_pct_mean,
-                    yaw_travel_max_deg_per_h: s
-                        .yaw
-                        .turbines
-                        .iter()
-                        .map(|t| t.agents.travel_deg_per_h)
-                        .fold(0.0, f64::max),
-                    yaw_reversals_max_per_h: s
-                        .yaw
-                        .turbines
-                        .iter()
-                        .map(|t| t.agents.reversals_per_h)
-                        .fold(0.0, f64::max),
-                });
-                results.lock().unwrap_or_else(|p| p.into_inner())[j] = Some(r);
-                pb.inc(1);
-            });
-        }
+    let scores = map_in_order(&jobs, workers, |&(c, b)| -> Result<BoxScore> {
+        let dir = out
+            .join("validation")
+            .join(&cands[c].name)
+            .join(format!("box{}", seeds[b]));
+        let s = eval::evaluate(
+            &eval_cfg,
+            &cands[c].path,
+            boxes[b].clone(),
+            v.duration_s,
+            v.analysis_from_s,
+            &dir,
+        );
+        pb.inc(1);
+        let s = s?;
+        let busiest =
+            |f: fn(&eval::TurbineActivity) -> f64| s.yaw.turbines.iter().map(f).fold(0.0, f64::max);
+        Ok(BoxScore {
+            box_seed: seeds[b],
+            power_gain: s.power_gain,
+            delta_rainflow_pct: s.rainflow.delta_pct_mean,
+            within_rainflow: s.rainflow.within_limit,
+            delta_surrogate_pct: s.surrogate.delta_pct_mean,
+            yaw_travel_max_deg_per_h: busiest(|t| t.agents.travel_deg_per_h),
+            yaw_reversals_max_per_h: busiest(|t| t.agents.reversals_per_h),
+        })
     });
     pb.finish_and_clear();
-    let results = results.into_inner().unwrap_or_else(|p| p.into_inner());
-    for (&(c, _), r) in jobs.iter().zip(results) {
-        if let Some(r) = r {
-            cands[c].scores.push(r?);
-        }
+    for (&(c, _), score) in jobs.iter().zip(scores) {
+        cands[c].scores.push(score?);
     }
     let chosen = choose(&cands, &Rule::of(cfg)).unwrap_or(0);
     write_tables(cfg, out, &cands, chosen)?;

@@ -71,25 +71,26 @@ pub struct EvalSummary {
     pub yaw: YawSummary,
 }
 
+/// `name` with every character other than letters, digits, `-`, `_` and `.` replaced by `_`,
+/// for a folder name built from a file name.
+pub fn dir_safe(name: &str) -> String {
+    name.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || "-_.".contains(c) {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
+}
+
 /// The folder `trainer eval` writes into, inside the run folder: `eval-box<seed>` for a
 /// generated box, `eval-<file stem>` for a box file (characters other than letters, digits,
 /// `-`, `_` and `.` become `_`).
 pub fn eval_dir_name(box_file: Option<&Path>, box_seed: u64) -> String {
     match box_file.and_then(|p| p.file_stem()) {
-        Some(stem) => {
-            let s: String = stem
-                .to_string_lossy()
-                .chars()
-                .map(|c| {
-                    if c.is_ascii_alphanumeric() || "-_.".contains(c) {
-                        c
-                    } else {
-                        '_'
-                    }
-                })
-                .collect();
-            format!("eval-{s}")
-        }
+        Some(stem) => format!("eval-{}", dir_safe(&stem.to_string_lossy())),
         None => format!("eval-box{box_seed}"),
     }
 }

@@ -76,6 +76,12 @@ impl Candidate {
         !self.scores.is_empty() && self.min_within() >= rule.within_min
     }
 
+    /// Within the load limit and, when the rule has them, the yaw caps: what the first tier
+    /// of [`choose`] keeps.
+    pub fn acceptable(&self, rule: &Rule) -> bool {
+        self.feasible(rule) && self.yaw_within_caps(rule)
+    }
+
     /// Every turbine within the owner's yaw caps on every box (true when the rule has none).
     pub fn yaw_within_caps(&self, rule: &Rule) -> bool {
         rule.yaw_caps.is_none_or(|(travel, reversals)| {
@@ -124,7 +130,7 @@ pub fn choose(candidates: &[Candidate], rule: &Rule) -> Option<usize> {
     let both: Vec<usize> = load
         .iter()
         .copied()
-        .filter(|&i| candidates[i].yaw_within_caps(rule))
+        .filter(|&i| candidates[i].acceptable(rule))
         .collect();
     let by_gain = |pool: &[usize]| -> Option<usize> {
         let mut best = *pool.first()?;
@@ -257,6 +263,7 @@ pub fn validate(
 /// `validation.csv` and `validation.md`.
 fn write_tables(cfg: &Config, out: &Path, cands: &[Candidate], chosen: usize) -> Result<()> {
     let v = &cfg.validation;
+    let rule = Rule::of(cfg);
     let mut csv = String::from(
         "candidate,box_seed,power_gain,delta_rainflow_pct,within_rainflow,delta_surrogate_pct,yaw_travel_max_deg_per_h,yaw_reversals_max_per_h,chosen\n",
     );
@@ -299,11 +306,7 @@ fn write_tables(cfg: &Config, out: &Path, cands: &[Candidate], chosen: usize) ->
             100.0 * c.mean_gain(),
             100.0 * c.min_within(),
             delta,
-            if c.feasible(&Rule::of(cfg)) && c.yaw_within_caps(&Rule::of(cfg)) {
-                "yes"
-            } else {
-                "no"
-            }
+            if c.acceptable(&rule) { "yes" } else { "no" }
         ));
     }
     let p = out.join("validation.md");
@@ -336,7 +339,8 @@ pub fn read_outcome(run: &Path, rule: &Rule) -> Result<Option<Outcome>> {
         return Ok(None);
     }
     let text = std::fs::read_to_string(&p).at(&p)?;
-    let mut cands: Vec<(String, Candidate, bool)> = Vec::new();
+    // Each candidate with its scores, and whether it was the one chosen.
+    let mut cands: Vec<(Candidate, bool)> = Vec::new();
     for (k, line) in text.lines().enumerate().skip(1) {
         let f: Vec<&str> = line.split(',').collect();
         let bad = || crate::error::malformed(&p, format!("line {}: {line}", k + 1));
@@ -353,10 +357,9 @@ pub fn read_outcome(run: &Path, rule: &Rule) -> Result<Option<Outcome>> {
             yaw_travel_max_deg_per_h: num(6)?,
             yaw_reversals_max_per_h: num(7)?,
         };
-        match cands.iter_mut().find(|c| c.0 == f[0]) {
-            Some(c) => c.1.scores.push(score),
+        match cands.iter_mut().find(|c| c.0.name == f[0]) {
+            Some(c) => c.0.scores.push(score),
             None => cands.push((
-                f[0].to_string(),
                 Candidate {
                     name: f[0].to_string(),
                     path: PathBuf::new(),
@@ -366,19 +369,16 @@ pub fn read_outcome(run: &Path, rule: &Rule) -> Result<Option<Outcome>> {
             )),
         }
     }
-    let Some(chosen) = cands.iter().find(|c| c.2) else {
+    let Some((chosen, _)) = cands.iter().find(|c| c.1) else {
         return Err(crate::error::malformed(&p, "no candidate marked chosen"));
     };
     Ok(Some(Outcome {
-        exported: chosen.0.clone(),
-        mean_gain: chosen.1.mean_gain(),
-        min_within: chosen.1.min_within(),
-        feasible: cands
-            .iter()
-            .filter(|c| c.1.feasible(rule) && c.1.yaw_within_caps(rule))
-            .count(),
+        exported: chosen.name.clone(),
+        mean_gain: chosen.mean_gain(),
+        min_within: chosen.min_within(),
+        feasible: cands.iter().filter(|c| c.0.acceptable(rule)).count(),
         candidates: cands.len(),
-        boxes: chosen.1.scores.len(),
+        boxes: chosen.scores.len(),
     }))
 }
 

@@ -44,18 +44,10 @@ impl EvalArgs {
         let (cfg, _) = Config::load(&run.join("config.toml"))?;
         let mut dir = eval::eval_dir_name(box_file.as_deref(), box_seed);
         if let Some(p) = &policy {
-            let stem = p.file_stem().and_then(|s| s.to_str()).unwrap_or("policy");
-            let stem: String = stem
-                .chars()
-                .map(|c| {
-                    if c.is_ascii_alphanumeric() || "-_.".contains(c) {
-                        c
-                    } else {
-                        '_'
-                    }
-                })
-                .collect();
-            dir = format!("{dir}-{stem}");
+            let stem = p
+                .file_stem()
+                .map_or("policy".into(), |s| s.to_string_lossy());
+            dir = format!("{dir}-{}", eval::dir_safe(&stem));
         }
         let out = run.join(dir);
         let blob = policy.unwrap_or_else(|| run.join("policy.bin"));

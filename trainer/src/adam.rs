@@ -2,11 +2,12 @@
 //! moments and step count can be checkpointed and a resumed run continues bit for bit.
 //!
 //! The parameters are the agents' stacked tensors (one per layer for all agents, see
-//! `sac.rs`), so one step is a handful of in-place element-wise operations per layer, as in
-//! PyTorch's single-tensor Adam: `m.lerp_(g, 1 - b1)`, `v.lerp_(g^2, 1 - b2)`, and
-//! `p -= lr / c1 * m / (sqrt(v) / sqrt(c2) + eps)`, written as
-//! `p += m / ((sqrt(v) + eps sqrt(c2)) / (-lr sqrt(c2) / c1))` (the same quantity, seven
-//! passes over the tensors instead of nine).
+//! `sac.rs`), and one step of one tensor is a single pass over its elements, in Rust on
+//! the tensors' memory ([`fused_step`]): PyTorch's single-tensor Adam `m.lerp_(g, 1 - b1)`,
+//! `v.lerp_(g^2, 1 - b2)`, `p -= lr / c1 * m / (sqrt(v) / sqrt(c2) + eps)`, written as
+//! `p += m / ((sqrt(v) + eps sqrt(c2)) / (-lr sqrt(c2) / c1))` (the same quantity). With
+//! libtorch's operators the same step took seven passes and MKL's square root, 16 % of an
+//! update's time (`docs/trainer.md`, *Where the time goes*).
 
 use tch::Tensor;
 
@@ -40,32 +41,60 @@ impl Adam {
         }
     }
 
-    fn zero_grad(&mut self) {
-        for x in &mut self.vars {
-            x.zero_grad();
-        }
+    /// Back-propagate `loss` to the parameters and update them. The gradients come back
+    /// as fresh tensors (`torch.autograd.grad`), not accumulated into `.grad`: no pass to
+    /// zero them and none to add into them.
+    pub(crate) fn backward_step(&mut self, loss: &Tensor) {
+        let grads = Tensor::run_backward(&[loss], &self.vars, false, false);
+        self.step(grads);
     }
 
-    /// Zero the gradients, back-propagate `loss`, update.
-    pub(crate) fn backward_step(&mut self, loss: &Tensor) {
-        self.zero_grad();
-        loss.backward();
+    /// One step with the gradients `grads`, one per parameter in the order given to
+    /// [`Adam::new`] (an undefined tensor leaves its parameter as it is).
+    pub(crate) fn step(&mut self, grads: Vec<Tensor>) {
+        assert_eq!(grads.len(), self.vars.len(), "one gradient per parameter");
         self.t += 1;
         let c1 = 1.0 - Self::B1.powi(self.t as i32);
         let c2_sqrt = (1.0 - Self::B2.powi(self.t as i32)).sqrt();
-        let scale = -self.lr * c2_sqrt / c1;
-        tch::no_grad(|| {
-            for ((x, m), v) in self.vars.iter_mut().zip(&mut self.m).zip(&mut self.v) {
-                let g = x.grad();
-                if !g.defined() {
-                    continue;
-                }
-                let _ = m.lerp_(&g, 1.0 - Self::B1);
-                let _ = v.lerp_(&g.square(), 1.0 - Self::B2);
-                let denom = denominator(v, Self::EPS * c2_sqrt, scale);
-                let _ = x.addcdiv_(&*m, &denom);
+        let k = Coefficients {
+            one_minus_b1: (1.0 - Self::B1) as f32,
+            one_minus_b2: (1.0 - Self::B2) as f32,
+            eps_c2: (Self::EPS * c2_sqrt) as f32,
+            scale: (-self.lr * c2_sqrt / c1) as f32,
+        };
+        // Contiguous, and kept alive while the slices below read them; undefined for a
+        // parameter the loss does not reach.
+        let grads: Vec<Tensor> = grads
+            .into_iter()
+            .map(|g| if g.defined() { g.contiguous() } else { g })
+            .collect();
+        let mut work = Vec::with_capacity(self.vars.len());
+        for (((x, m), v), g) in self
+            .vars
+            .iter_mut()
+            .zip(&mut self.m)
+            .zip(&mut self.v)
+            .zip(&grads)
+        {
+            if !g.defined() {
+                continue;
             }
-        });
+            // SAFETY: `x`, `m`, `v` and `g` are distinct contiguous f32 CPU tensors of one
+            // shape (the moments were made with `zeros_like`, `g` is the gradient libtorch
+            // computed for `x`, made contiguous above and alive until the end of this
+            // function), and nothing else touches their data while the slices live.
+            work.push(unsafe {
+                Slices {
+                    x: f32_slice_mut(x),
+                    g: std::slice::from_raw_parts(g.data_ptr() as *const f32, g.numel()),
+                    m: f32_slice_mut(m),
+                    v: f32_slice_mut(v),
+                }
+            });
+        }
+        for s in work {
+            fused_step(s.x, s.g, s.m, s.v, &k);
+        }
     }
 
     /// The moments, named `adam_m.<param>` / `adam_v.<param>`.
@@ -79,17 +108,62 @@ impl Adam {
     }
 }
 
-/// `(sqrt(v) + eps_c2) / scale`, with the square root taken of max(v, f32::MIN_POSITIVE):
-/// MKL's sqrt takes a slow path for denormals (8x slower on them here, and Adam's v decays
-/// into them where a gradient stays near 0), and the clamp changes no result: the square
-/// root of anything below MIN_POSITIVE is below 1.1e-19, which vanishes in f32 when added to
-/// eps sqrt(c2) >= 1e-8 sqrt(1 - 0.999) = 3.2e-10.
-fn denominator(v: &Tensor, eps_c2: f64, scale: f64) -> Tensor {
-    let mut denom = v.clamp_min(f32::MIN_POSITIVE as f64);
-    let _ = denom.sqrt_();
-    let _ = denom.g_add_scalar_(eps_c2);
-    let _ = denom.g_div_scalar_(scale);
-    denom
+/// The step's scalars, in f32 as the element-wise pass uses them.
+struct Coefficients {
+    one_minus_b1: f32,
+    one_minus_b2: f32,
+    /// eps sqrt(1 - b2^t).
+    eps_c2: f32,
+    /// -lr sqrt(1 - b2^t) / (1 - b1^t).
+    scale: f32,
+}
+
+/// One parameter tensor's elements, its gradient's and its moments'.
+struct Slices<'a> {
+    x: &'a mut [f32],
+    g: &'a [f32],
+    m: &'a mut [f32],
+    v: &'a mut [f32],
+}
+
+/// A contiguous f32 CPU tensor's elements.
+///
+/// # Safety
+/// `t` must be a contiguous f32 tensor on the CPU whose data nothing else reads or writes
+/// while the slice lives.
+unsafe fn f32_slice_mut(t: &mut Tensor) -> &mut [f32] {
+    debug_assert!(t.is_contiguous() && t.kind() == tch::Kind::Float);
+    std::slice::from_raw_parts_mut(t.data_ptr() as *mut f32, t.numel())
+}
+
+/// One Adam step of one parameter tensor, every element in a single pass (libtorch's
+/// operators would take seven passes over the tensors: two `lerp`s, a square, the clamp,
+/// the square root, two scalar operations and `addcdiv`):
+/// `m <- m + (1 - b1)(g - m)`, `v <- v + (1 - b2)(g^2 - v)`,
+/// `x <- x + m / ((sqrt(v) + eps sqrt(c2)) / scale)`. Element-wise, so the result does not
+/// depend on how the elements are split; plain f32 operations in this order, no fused
+/// multiply-add, so the bits are the same wherever the build runs.
+fn fused_step(x: &mut [f32], g: &[f32], m: &mut [f32], v: &mut [f32], k: &Coefficients) {
+    for (((x, &g), m), v) in x.iter_mut().zip(g).zip(m.iter_mut()).zip(v.iter_mut()) {
+        *m += k.one_minus_b1 * (g - *m);
+        *v += k.one_minus_b2 * (g * g - *v);
+        *x += *m / (denominator(*v, k.eps_c2) / k.scale);
+    }
+}
+
+/// `sqrt(v) + eps_c2`, with the square root taken of max(v, f32::MIN_POSITIVE): square
+/// roots of denormals take a slow path on x86 (8x slower on them in MKL here, and Adam's v
+/// decays into them where a gradient stays near 0), and the clamp changes no result: the
+/// square root of anything below MIN_POSITIVE is below 1.1e-19, which vanishes in f32 when
+/// added to eps sqrt(c2) >= 1e-8 sqrt(1 - 0.999) = 3.2e-10. A NaN stays a NaN.
+#[inline]
+fn denominator(v: f32, eps_c2: f32) -> f32 {
+    let v = if v < f32::MIN_POSITIVE {
+        f32::MIN_POSITIVE
+    } else {
+        v
+    };
+    v.sqrt() + eps_c2
 }
 
 #[cfg(test)]
@@ -110,19 +184,59 @@ mod tests {
             3.0,
         ];
         values.extend((0..2000).map(|i| f32::from_bits(i * 4096 + 1)));
-        let v = Tensor::from_slice(&values);
         for t in [1, 2, 10, 1000, 1_000_000] {
-            let c2_sqrt = (1.0f64 - Adam::B2.powi(t)).sqrt();
-            let eps_c2 = Adam::EPS * c2_sqrt;
-            let scale = -1e-3 * c2_sqrt / (1.0 - Adam::B1.powi(t));
-            let plain = (v.sqrt() + eps_c2) / scale;
-            let clamped = denominator(&v, eps_c2, scale);
-            let bits = |x: &Tensor| -> Vec<u32> {
-                let mut out = vec![0f32; values.len()];
-                x.to_kind(Kind::Float).copy_data(&mut out, values.len());
-                out.into_iter().map(f32::to_bits).collect()
-            };
-            assert_eq!(bits(&plain), bits(&clamped), "step {t}");
+            let eps_c2 = (Adam::EPS * (1.0f64 - Adam::B2.powi(t)).sqrt()) as f32;
+            for &v in &values {
+                let plain = v.sqrt() + eps_c2;
+                assert_eq!(
+                    plain.to_bits(),
+                    denominator(v, eps_c2).to_bits(),
+                    "v {v:e}, step {t}"
+                );
+            }
         }
+        assert!(denominator(f32::NAN, 1e-9).is_nan());
+    }
+
+    /// The fused pass against PyTorch's single-tensor Adam written with libtorch's
+    /// operators (`torch.optim.Adam`'s `_single_tensor_adam`, no weight decay, no amsgrad):
+    /// the same parameters after 50 steps to within f32 rounding.
+    #[test]
+    fn the_fused_step_is_pytorchs_adam() {
+        tch::manual_seed(7);
+        let (lr, shape) = (3e-4, [3i64, 17, 5]);
+        let x0 = Tensor::randn(shape, (Kind::Float, tch::Device::Cpu));
+        let target = Tensor::randn(shape, (Kind::Float, tch::Device::Cpu));
+        let x = x0.copy().set_requires_grad(true);
+        let mut opt = Adam::new(vec![("x".into(), x.shallow_clone())], lr);
+        let reference = x0.copy().set_requires_grad(true);
+        let (m, v) = (reference.zeros_like(), reference.zeros_like());
+        for t in 1..=50 {
+            // A loss whose gradients span several decades (and reach 0 for some elements).
+            let loss = |p: &Tensor| ((p - &target).pow_tensor_scalar(4) * 1e-3).sum(Kind::Float);
+            opt.backward_step(&loss(&x));
+            let mut r = reference.shallow_clone();
+            r.zero_grad();
+            loss(&reference).backward();
+            tch::no_grad(|| {
+                let g = reference.grad();
+                let _ = m.shallow_clone().lerp_(&g, 1.0 - Adam::B1);
+                let _ = v.shallow_clone().lerp_(&g.square(), 1.0 - Adam::B2);
+                let c1 = 1.0 - Adam::B1.powi(t);
+                let c2 = 1.0 - Adam::B2.powi(t);
+                let denom = v.sqrt() / c2.sqrt() + Adam::EPS;
+                let _ = r.addcdiv_(&(&m * (-lr / c1)), &denom);
+            });
+        }
+        let err = (&x - &reference).abs().max().double_value(&[]);
+        let size = reference.abs().max().double_value(&[]);
+        assert!(
+            err <= 1e-6 * size,
+            "largest difference {err:e} at size {size}"
+        );
+        assert!(
+            (&x - &x0).abs().max().double_value(&[]) > 1e-3,
+            "the parameters moved"
+        );
     }
 }

@@ -15,6 +15,8 @@ pub mod best_probe;
 pub mod checkpoint;
 pub mod error;
 pub mod gemm_rate;
+mod group_kernels;
+pub mod group_mlp;
 pub mod lagrangian;
 pub mod metrics;
 pub mod objective;

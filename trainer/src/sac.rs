@@ -17,6 +17,7 @@
 use crate::adam::Adam;
 use crate::config::SacConfig;
 use crate::error::{Error, Result};
+use crate::group_mlp::{flatten, GroupLinear, GroupMlp, Trace};
 use tch::{Kind, Tensor};
 
 pub use crate::replay::{Batch, ReplayBuffer};
@@ -25,126 +26,6 @@ const LOG_STD_MIN: f64 = -5.0;
 const LOG_STD_MAX: f64 = 2.0;
 /// Action dimension of one agent (its turbine's yaw).
 pub const ACTION_DIM: i64 = 1;
-
-/// `G` linear layers side by side: weights `[G, in, out]`, bias `[G, 1, out]`, each slice
-/// initialised as PyTorch's `nn.Linear` (and so CleanRL): uniform in +-1/sqrt(fan_in).
-pub struct GroupLinear {
-    /// Weights, `[G, in, out]` (the transpose of `nn.Linear`'s `[out, in]`).
-    pub w: Tensor,
-    /// Bias, `[G, 1, out]`.
-    pub b: Tensor,
-}
-
-impl GroupLinear {
-    fn new(groups: i64, inputs: i64, outputs: i64) -> Self {
-        let bound = 1.0 / (inputs as f64).sqrt();
-        let uniform = |shape: &[i64]| {
-            let mut t = Tensor::empty(shape, (Kind::Float, tch::Device::Cpu));
-            let _ = t.uniform_(-bound, bound);
-            t.set_requires_grad(true)
-        };
-        let w = uniform(&[groups, inputs, outputs]);
-        let b = uniform(&[groups, 1, outputs]);
-        GroupLinear { w, b }
-    }
-
-    /// `x [G, B, in] -> [G, B, out]`.
-    fn forward(&self, x: &Tensor) -> Tensor {
-        Self::affine(x, &self.w, &self.b)
-    }
-
-    /// Forward with the weights treated as constants: gradients reach `x` only. The actor
-    /// loss needs dQ/da, never the critics' weight gradients (CleanRL computes and discards
-    /// them), so this saves a third of the actor phase's arithmetic and changes no result.
-    fn forward_frozen(&self, x: &Tensor) -> Tensor {
-        Self::affine(x, &self.w.detach(), &self.b.detach())
-    }
-
-    /// `b + x w`, per group. A head with one or two outputs (the critics' Q, the actor's
-    /// mean and log-std) is a weighted sum over the hidden units, computed element-wise:
-    /// MKL's batched product with N <= 2 (and its backward, an outer product with K <= 2)
-    /// runs at 2-5 GFLOP/s here, 6-10 times slower than the same sums done element-wise
-    /// (`docs/trainer.md`, "Where the time goes").
-    fn affine(x: &Tensor, w: &Tensor, b: &Tensor) -> Tensor {
-        let outputs = w.size()[2];
-        if outputs <= Self::NARROW {
-            let columns: Vec<Tensor> = (0..outputs)
-                .map(|o| {
-                    // [G, B, in] * [G, 1, in] summed over `in` -> [G, B, 1]
-                    (x * w.narrow(2, o, 1).transpose(1, 2)).sum_dim_intlist(
-                        [2i64].as_slice(),
-                        true,
-                        Kind::Float,
-                    )
-                })
-                .collect();
-            let y = if outputs == 1 {
-                columns.into_iter().next().expect("one column")
-            } else {
-                Tensor::cat(&columns, 2)
-            };
-            y + b
-        } else {
-            b.baddbmm(x, w, 1.0, 1.0)
-        }
-    }
-
-    /// Widest layer computed element-wise by [`GroupLinear::affine`].
-    const NARROW: i64 = 2;
-}
-
-/// A stack of group-linear layers with ReLU between them (none after the last).
-pub struct GroupMlp {
-    /// The layers, input first.
-    pub layers: Vec<GroupLinear>,
-}
-
-impl GroupMlp {
-    fn new(groups: i64, widths: &[i64]) -> Self {
-        GroupMlp {
-            layers: widths
-                .windows(2)
-                .map(|w| GroupLinear::new(groups, w[0], w[1]))
-                .collect(),
-        }
-    }
-
-    fn run(&self, x: &Tensor, frozen: bool) -> Tensor {
-        let last = self.layers.len() - 1;
-        let mut h = x.shallow_clone();
-        for (k, l) in self.layers.iter().enumerate() {
-            h = if frozen {
-                l.forward_frozen(&h)
-            } else {
-                l.forward(&h)
-            };
-            if k < last {
-                h = h.relu();
-            }
-        }
-        h
-    }
-
-    /// Every parameter tensor, named `<prefix>.fc<k>.{w,b}`, in layer order.
-    fn named(&self, prefix: &str) -> Vec<(String, Tensor)> {
-        let mut out = Vec::new();
-        for (k, l) in self.layers.iter().enumerate() {
-            out.push((format!("{prefix}.fc{}.w", k + 1), l.w.shallow_clone()));
-            out.push((format!("{prefix}.fc{}.b", k + 1), l.b.shallow_clone()));
-        }
-        out
-    }
-
-    /// Overwrite every parameter with `src`'s (same shapes), without gradient tracking.
-    fn copy_from(&mut self, src: &GroupMlp) {
-        tch::no_grad(|| {
-            for (d, s) in self.layers.iter_mut().zip(&src.layers) {
-                d.w.copy_(&s.w);
-                d.b.copy_(&s.b);
-            }
-        });
-    }
-}
 
 /// The agents' actors: the trunk and a two-column head (column 0 the mean, column 1 the
 /// log-std), stacked over agents.
@@ -157,15 +38,27 @@ pub struct Actors {
 }
 
 impl Actors {
+    /// The actors' raw outputs `[N, B, 2]` (mean, pre-squash log-std) for `obs [N, B, obs]`
+    /// and the trace of the pass.
+    fn forward(&self, obs: &Tensor) -> (Tensor, Trace) {
+        match &self.input_mask {
+            Some(mask) => self.net.run_traced(&(obs * mask)),
+            None => self.net.run_traced(obs),
+        }
+    }
+
+    /// (mean, log_std) of the pre-squash Gaussian, each `[N, B, 1]`, for `obs [N, B, obs]`,
+    /// and `tanh` of the raw log-std output (its derivative is `1 - t^2`).
+    fn dist_of(out: &Tensor) -> (Tensor, Tensor, Tensor) {
+        let mean = out.narrow(2, 0, 1);
+        let t = out.narrow(2, 1, 1).tanh();
+        let log_std = LOG_STD_MIN + 0.5 * (LOG_STD_MAX - LOG_STD_MIN) * (&t + 1.0);
+        (mean, log_std, t)
+    }
+
     /// (mean, log_std) of the pre-squash Gaussian, each `[N, B, 1]`, for `obs [N, B, obs]`.
     pub fn dist(&self, obs: &Tensor) -> (Tensor, Tensor) {
-        let out = match &self.input_mask {
-            Some(mask) => self.net.run(&(obs * mask), false),
-            None => self.net.run(obs, false),
-        };
-        let mean = out.narrow(2, 0, 1);
-        let log_std = out.narrow(2, 1, 1).tanh();
-        let log_std = LOG_STD_MIN + 0.5 * (LOG_STD_MAX - LOG_STD_MIN) * (log_std + 1.0);
+        let (mean, log_std, _) = Self::dist_of(&self.forward(obs).0);
         (mean, log_std)
     }
 
@@ -173,16 +66,8 @@ impl Actors {
     /// `[N, B, 1]`, with the standard normal draw `eps [N, B, 1]` given.
     pub fn sample_with(&self, obs: &Tensor, eps: &Tensor) -> (Tensor, Tensor, Tensor) {
         let (mean, log_std) = self.dist(obs);
-        let std = log_std.exp();
-        let x = &mean + &std * eps;
-        let y = x.tanh();
-        // log N(x; mean, std) - log(1 - tanh(x)^2 + 1e-6), the tanh change of variables.
-        let log_prob = -((&x - &mean) / &std).square() * 0.5
-            - &log_std
-            - 0.5 * (2.0 * std::f64::consts::PI).ln();
-        let squash = (y.square().neg() + (1.0 + 1e-6)).log();
-        let log_prob = (log_prob - squash).sum_dim_intlist([2i64].as_slice(), true, Kind::Float);
-        (y, log_prob, mean.tanh())
+        let s = Squashed::new(&mean, &log_std, eps);
+        (s.y, s.log_prob, mean.tanh())
     }
 
     /// [`Actors::sample_with`] with the draw from torch's global generator.
@@ -190,6 +75,65 @@ impl Actors {
         let s = obs.size();
         self.sample_with(obs, &standard_normal(s[0], s[1]))
     }
+}
+
+/// A tanh-squashed Gaussian draw `y = tanh(x)`, `x = mean + std eps`, with what its
+/// log-probability's gradient needs.
+struct Squashed {
+    std: Tensor,
+    /// `(x - mean) / std`.
+    u: Tensor,
+    y: Tensor,
+    /// log N(x; mean, std) - log(1 - tanh(x)^2 + 1e-6), the tanh change of variables.
+    log_prob: Tensor,
+}
+
+impl Squashed {
+    fn new(mean: &Tensor, log_std: &Tensor, eps: &Tensor) -> Self {
+        let std = log_std.exp();
+        let x = mean + &std * eps;
+        let y = x.tanh();
+        let u = (&x - mean) / &std;
+        let log_prob = -u.square() * 0.5 - log_std - 0.5 * (2.0 * std::f64::consts::PI).ln();
+        let squash = (y.square().neg() + (1.0 + 1e-6)).log();
+        let log_prob = (log_prob - squash).sum_dim_intlist([2i64].as_slice(), true, Kind::Float);
+        Squashed {
+            std,
+            u,
+            y,
+            log_prob,
+        }
+    }
+
+    /// The gradients at the actor's raw outputs `[N, B, 2]` (mean, pre-squash log-std),
+    /// given the loss's gradients at the action (`d_y`) and at the log-probability
+    /// (`d_logp`), `eps` the draw and `t` the tanh of the raw log-std: the chain rule
+    /// through `x = mean + std eps`, `y = tanh(x)` and `log_prob`, as autograd takes it.
+    fn raw_output_grads(&self, d_y: &Tensor, d_logp: &Tensor, eps: &Tensor, t: &Tensor) -> Tensor {
+        let (std, u, y) = (&self.std, &self.u, &self.y);
+        let one_minus_y2 = y.square().neg() + 1.0;
+        // d log_prob / d y through -log(1 - y^2 + 1e-6).
+        let d_y = d_y + d_logp * (y * 2.0 / (&one_minus_y2 + 1e-6));
+        // d / d x: through y = tanh(x), and through -u^2 / 2 with u = (x - mean) / std.
+        let d_x = d_y * &one_minus_y2 + d_logp * (-(u / std));
+        let d_mean = &d_x + d_logp * (u / std);
+        let d_std = &d_x * eps + d_logp * (u.square() / std);
+        // log_std enters through std = exp(log_std) and the -log_std term.
+        let d_log_std = d_std * std - d_logp;
+        let d_raw = d_log_std * (0.5 * (LOG_STD_MAX - LOG_STD_MIN)) * (t.square().neg() + 1.0);
+        Tensor::cat(&[d_mean, d_raw], 2)
+    }
+}
+
+/// `d min(a, b) / d a` (`smaller`) or `d max(a, b) / d a`: 1 where `a` is chosen, 0.5 on a
+/// tie, 0 elsewhere (torch.minimum / maximum's backward).
+fn pick(a: &Tensor, b: &Tensor, smaller: bool) -> Tensor {
+    let chosen = if smaller {
+        a.lt_tensor(b)
+    } else {
+        a.gt_tensor(b)
+    };
+    chosen.to_kind(Kind::Float) + a.eq_tensor(b).to_kind(Kind::Float) * 0.5
 }
 
 /// A `[N, B, 1]` standard normal draw from torch's global generator.
@@ -395,15 +339,16 @@ impl Agents {
     }
 
     /// Every critic of every agent on `(obs, action)`: `[N, B, obs] x [N, B, 1] ->
-    /// [N, K, B, 1]`, each agent's input repeated for its K critics.
-    fn q_all(&self, net: &GroupMlp, obs: &Tensor, act: &Tensor, frozen: bool) -> Tensor {
+    /// [N, K, B, 1]`, each agent's input repeated for its K critics, and the pass's trace.
+    fn q_all(&self, net: &GroupMlp, obs: &Tensor, act: &Tensor) -> (Tensor, Trace) {
         let (n, k) = (self.n, self.critics_per_agent);
         let b = obs.size()[1];
         let x = Tensor::cat(&[obs, act], 2)
             .unsqueeze(1)
             .expand([n, k, b, self.critic_obs_dim + ACTION_DIM], false)
             .reshape([n * k, b, self.critic_obs_dim + ACTION_DIM]);
-        net.run(&x, frozen).view([n, k, b, 1])
+        let (q, trace) = net.run_traced(&x);
+        (q.view([n, k, b, 1]), trace)
     }
 
     /// Stochastic actions for observations `[N, E, obs]` (agent-major) -> `N x E` values in
@@ -426,12 +371,76 @@ impl Agents {
         (flat(a), flat(mean))
     }
 
+    /// The actor loss's gradients at every actor parameter (in [`GroupMlp::named`]'s
+    /// order) and the loss, averaged over agents, for the draw `eps [N, B, 1]`.
+    ///
+    /// Penalty method: alpha log pi - Q_r. Lagrangian (SAC-Lag): (alpha log pi - Q_r +
+    /// lambda Q_c) / (1 + lambda). Averaged over the batch, summed over agents.
+    fn actor_grads(
+        &self,
+        obs: &Tensor,
+        critic_obs: &Tensor,
+        eps: &Tensor,
+        alpha: &Tensor,
+        lambda: f64,
+    ) -> (Vec<Tensor>, f64) {
+        let (n, k, batch) = (self.n, self.critics_per_agent, obs.size()[1]);
+        let (out, actor_trace) = self.actors.forward(obs);
+        let (mean, log_std, t) = Actors::dist_of(&out);
+        let pi = Squashed::new(&mean, &log_std, eps);
+        let (q_pi, critic_trace) = self.q_all(&self.critics, critic_obs, &pi.y);
+        let q_reward = q_pi.select(1, 0).minimum(&q_pi.select(1, 1));
+        let (per_sample, scale) = if self.has_cost_critics() {
+            let q_cost = q_pi.select(1, 2).maximum(&q_pi.select(1, 3));
+            (
+                (alpha * &pi.log_prob - &q_reward + &q_cost * lambda) / (1.0 + lambda),
+                1.0 / (batch as f64 * (1.0 + lambda)),
+            )
+        } else {
+            (alpha * &pi.log_prob - &q_reward, 1.0 / batch as f64)
+        };
+        let per_agent = per_sample.mean_dim([1i64, 2].as_slice(), false, Kind::Float);
+        let loss = per_agent.mean(Kind::Float).double_value(&[]);
+        // The loss's gradient at each critic's value: -scale at the smaller reward critic,
+        // +lambda scale at the larger cost critic (half each on a tie, as torch.minimum /
+        // maximum's backward), 0 at the other.
+        let q = |c: i64| q_pi.select(1, c);
+        let mut d_q = vec![
+            pick(&q(0), &q(1), true) * -scale,
+            pick(&q(1), &q(0), true) * -scale,
+        ];
+        if self.has_cost_critics() {
+            d_q.push(pick(&q(2), &q(3), false) * (lambda * scale));
+            d_q.push(pick(&q(3), &q(2), false) * (lambda * scale));
+        }
+        let d_q = Tensor::stack(&d_q, 1).view([n * k, batch, 1]);
+        // dQ/da through the critics (their weights held), summed over an agent's critics:
+        // the action is each critic's last input.
+        let action_column = Some(self.critic_obs_dim as usize);
+        let d_action = self
+            .critics
+            .backward(&critic_trace, &d_q, false, action_column)
+            .input_column
+            .expect("asked for")
+            .view([n, k, batch, 1])
+            .sum_dim_intlist([1i64].as_slice(), false, Kind::Float);
+        let d_logp = alpha * scale;
+        let d_out = pi.raw_output_grads(&d_action, &d_logp, eps, &t);
+        let grads = self.actors.net.backward(&actor_trace, &d_out, true, None);
+        (flatten(grads.params), loss)
+    }
+
     /// One gradient step of every agent's critics, and of actor and alpha every
     /// `policy_frequency`-th call (then `policy_frequency` times, CleanRL / TD3 style).
     /// `lambda` is the Lagrange multiplier on the cost critic (ignored without one). The
     /// Gaussian draws come from torch's global generator, in the order used below.
+    ///
+    /// The losses are CleanRL's; their gradients are taken by hand (`d_*` below, the chain
+    /// rule as autograd would take it) and back-propagated by [`GroupMlp::backward`], which
+    /// is faster than autograd here and gives the same gradients (its tests, and
+    /// `the_written_out_gradients_are_autograds` in this file).
     pub fn update(&mut self, b: &Batch, lambda: f64) -> Losses {
-        let (n, batch) = (self.n, b.obs.size()[1]);
+        let (n, k, batch) = (self.n, self.critics_per_agent, b.obs.size()[1]);
         let gamma = self.cfg.gamma;
         let alpha = self.log_alpha.exp().detach();
         // What the critics read: the observations, or those with the cost appended.
@@ -442,11 +451,11 @@ impl Agents {
 
         // Critic targets. Reward: r + gamma (1 - done) (min of the twin targets - alpha log pi);
         // cost: c + gamma (1 - done) max of the twin cost targets (pessimistic, no entropy).
-        let target = tch::no_grad(|| {
+        let target = {
             let (next_a, next_logp, _) = self
                 .actors
                 .sample_with(&b.next_obs, &standard_normal(n, batch));
-            let qt = self.q_all(&self.critics_target, critic_next_obs, &next_a, false);
+            let (qt, _) = self.q_all(&self.critics_target, critic_next_obs, &next_a);
             let soft_q = qt.select(1, 0).minimum(&qt.select(1, 1)) - &alpha * next_logp;
             let reward_y: Tensor = &b.rewards + (1.0 - &b.dones) * gamma * soft_q;
             let mut ys = vec![reward_y.shallow_clone(), reward_y];
@@ -457,15 +466,18 @@ impl Agents {
                 ys.push(cost_y);
             }
             Tensor::stack(&ys, 1)
-        });
-        let q = self.q_all(&self.critics, critic_obs, &b.actions, false);
+        };
+        let (q, trace) = self.q_all(&self.critics, critic_obs, &b.actions);
         // Per agent and critic: MSE over the minibatch; summed over critics and agents (each
-        // agent's gradient is its own, as if it were updated alone).
-        let mse = (&q - &target)
+        // agent's gradient is its own, as if it were updated alone). Its gradient at q:
+        // 2 (q - y) / B.
+        let error = &q - &target;
+        let mse = error
             .square()
             .mean_dim([2i64, 3].as_slice(), false, Kind::Float);
-        let q_loss = mse.sum(Kind::Float);
-        self.critic_opt.backward_step(&q_loss);
+        let d_q = (error * (2.0 / batch as f64)).view([n * k, batch, 1]);
+        let grads = self.critics.backward(&trace, &d_q, true, None);
+        self.critic_opt.step(flatten(grads.params));
         let mut losses = Losses {
             q_loss: mse.narrow(1, 0, 2).mean(Kind::Float).double_value(&[]),
             actor_loss: 0.0,
@@ -481,27 +493,17 @@ impl Agents {
         let every = self.cfg.policy_frequency.max(1) as i64;
         if self.updates % every == 0 {
             for _ in 0..every {
-                let (pi, logp, _) = self.actors.sample_with(&b.obs, &standard_normal(n, batch));
-                let q_pi = self.q_all(&self.critics, critic_obs, &pi, true);
-                let q_reward = q_pi.select(1, 0).minimum(&q_pi.select(1, 1));
+                let eps = standard_normal(n, batch);
                 let alpha = self.log_alpha.exp().detach();
-                // Penalty method: alpha log pi - Q_r. Lagrangian (SAC-Lag):
-                // (alpha log pi - Q_r + lambda Q_c) / (1 + lambda).
-                let per_sample = if self.has_cost_critics() {
-                    let q_cost = q_pi.select(1, 2).maximum(&q_pi.select(1, 3));
-                    (&alpha * &logp - q_reward + q_cost * lambda) / (1.0 + lambda)
-                } else {
-                    &alpha * &logp - q_reward
-                };
-                let per_agent = per_sample.mean_dim([1i64, 2].as_slice(), false, Kind::Float);
-                self.actor_opt.backward_step(&per_agent.sum(Kind::Float));
-                losses.actor_loss = per_agent.mean(Kind::Float).double_value(&[]);
+                let (grads, actor_loss) =
+                    self.actor_grads(&b.obs, critic_obs, &eps, &alpha, lambda);
+                losses.actor_loss = actor_loss;
+                self.actor_opt.step(grads);
                 if let Some(opt) = self.alpha_opt.as_mut() {
-                    let logp = tch::no_grad(|| {
-                        self.actors
-                            .sample_with(&b.obs, &standard_normal(n, batch))
-                            .1
-                    });
+                    let logp = self
+                        .actors
+                        .sample_with(&b.obs, &standard_normal(n, batch))
+                        .1;
                     let alpha_loss = (-self.log_alpha.exp() * (logp + self.target_entropy))
                         .mean_dim([1i64, 2].as_slice(), false, Kind::Float)
                         .sum(Kind::Float);
@@ -616,5 +618,82 @@ impl Agents {
             layer(&l[1], None, Activation::Relu),
             layer(&l[2], Some(1), Activation::Tanh),
         ]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The actor loss's gradients taken by hand ([`Agents::actor_grads`]) against autograd's
+    /// of the same loss written with libtorch's operators (CleanRL's actor loss), with and
+    /// without the cost critics, with and without an input mask.
+    #[test]
+    fn the_written_out_gradients_are_autograds() {
+        for (cost, masked) in [(false, false), (true, false), (true, true)] {
+            tch::manual_seed(11);
+            let cfg = SacConfig {
+                hidden: 32,
+                ..SacConfig::default()
+            };
+            let (n, obs_dim, batch) = (2i64, 6i64, 16i64);
+            let mut agents = Agents::new(&cfg, n as usize, obs_dim, cost).unwrap();
+            if masked {
+                agents.ignore_actor_inputs(&[4]).unwrap();
+            }
+            let f = (Kind::Float, tch::Device::Cpu);
+            let obs = Tensor::randn([n, batch, obs_dim], f);
+            let eps = Tensor::randn([n, batch, 1], f);
+            let alpha = Tensor::full([n, 1, 1], 0.3, f);
+            let lambda = if cost { 0.7 } else { 0.0 };
+            let params: Vec<Tensor> = agents
+                .actors
+                .net
+                .named("a")
+                .into_iter()
+                .map(|(_, t)| t)
+                .collect();
+
+            let input = match &agents.actors.input_mask {
+                Some(m) => &obs * m,
+                None => obs.shallow_clone(),
+            };
+            let (mean, log_std, _) = Actors::dist_of(&agents.actors.net.run_autograd(&input));
+            let pi = Squashed::new(&mean, &log_std, &eps);
+            let k = agents.critics_per_agent;
+            let x = Tensor::cat(&[&obs, &pi.y], 2)
+                .unsqueeze(1)
+                .expand([n, k, batch, obs_dim + 1], false)
+                .reshape([n * k, batch, obs_dim + 1]);
+            let q = agents.critics.run_autograd(&x).view([n, k, batch, 1]);
+            let q_reward = q.select(1, 0).minimum(&q.select(1, 1));
+            let per_sample = if cost {
+                let q_cost = q.select(1, 2).maximum(&q.select(1, 3));
+                (&alpha * &pi.log_prob - q_reward + q_cost * lambda) / (1.0 + lambda)
+            } else {
+                &alpha * &pi.log_prob - q_reward
+            };
+            let per_agent = per_sample.mean_dim([1i64, 2].as_slice(), false, Kind::Float);
+            let reference =
+                Tensor::run_backward(&[per_agent.sum(Kind::Float)], &params, false, false);
+            let reference_loss = per_agent.mean(Kind::Float).double_value(&[]);
+
+            {
+                let (grads, loss) = agents.actor_grads(&obs, &obs, &eps, &alpha, lambda);
+                assert!((loss - reference_loss).abs() <= 1e-6 * reference_loss.abs().max(1.0));
+                for (i, (m, r)) in grads.iter().zip(&reference).enumerate() {
+                    let err = (m - r).abs().max().double_value(&[]);
+                    let size = r.abs().max().double_value(&[]);
+                    assert!(
+                        err <= 1e-4 * size.max(1e-3),
+                        "cost {cost}, masked {masked}, parameter {i}: {err:e} at size {size:e}"
+                    );
+                }
+                if masked {
+                    let w = &grads[0];
+                    assert_eq!(w.narrow(1, 4, 1).abs().max().double_value(&[]), 0.0);
+                }
+            }
+        }
     }
 }

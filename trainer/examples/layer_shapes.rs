@@ -2,7 +2,7 @@
 //! narrow heads, with `G` groups (3 actors, 6 twin critics) of batch 256 and 256 hidden units.
 //! This is what showed that MKL's batched products with one or two output columns (the
 //! heads) and their backward run 6-10 times slower than the same sums done element-wise,
-//! which `sac.rs`'s `GroupLinear::affine` now does:
+//! which the Rust head kernels of `group_kernels.rs` now do:
 //!
 //! ```text
 //! source scripts/libtorch-env.sh

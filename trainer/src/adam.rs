@@ -93,7 +93,16 @@ impl Adam {
             });
         }
         for s in work {
-            fused_step(s.x, s.g, s.m, s.v, &k);
+            fused_step(
+                s.x,
+                s.g,
+                s.m,
+                s.v,
+                k.one_minus_b1,
+                k.one_minus_b2,
+                k.eps_c2,
+                k.scale,
+            );
         }
     }
 
@@ -136,18 +145,29 @@ unsafe fn f32_slice_mut(t: &mut Tensor) -> &mut [f32] {
     std::slice::from_raw_parts_mut(t.data_ptr() as *mut f32, t.numel())
 }
 
-/// One Adam step of one parameter tensor, every element in a single pass (libtorch's
-/// operators would take seven passes over the tensors: two `lerp`s, a square, the clamp,
-/// the square root, two scalar operations and `addcdiv`):
-/// `m <- m + (1 - b1)(g - m)`, `v <- v + (1 - b2)(g^2 - v)`,
-/// `x <- x + m / ((sqrt(v) + eps sqrt(c2)) / scale)`. Element-wise, so the result does not
-/// depend on how the elements are split; plain f32 operations in this order, no fused
-/// multiply-add, so the bits are the same wherever the build runs.
-fn fused_step(x: &mut [f32], g: &[f32], m: &mut [f32], v: &mut [f32], k: &Coefficients) {
-    for (((x, &g), m), v) in x.iter_mut().zip(g).zip(m.iter_mut()).zip(v.iter_mut()) {
-        *m += k.one_minus_b1 * (g - *m);
-        *v += k.one_minus_b2 * (g * g - *v);
-        *x += *m / (denominator(*v, k.eps_c2) / k.scale);
+crate::group_kernels::kernel! {
+    /// One Adam step of one parameter tensor, every element in a single pass (libtorch's
+    /// operators would take seven passes over the tensors: two `lerp`s, a square, the clamp,
+    /// the square root, two scalar operations and `addcdiv`):
+    /// `m <- m + (1 - b1)(g - m)`, `v <- v + (1 - b2)(g^2 - v)`,
+    /// `x <- x + m / ((sqrt(v) + eps sqrt(c2)) / scale)`. Element-wise, so the result does not
+    /// depend on how the elements are split; plain f32 operations in this order, no fused
+    /// multiply-add, so the bits are the same wherever the build runs.
+    fn fused_step(
+        x: &mut [f32],
+        g: &[f32],
+        m: &mut [f32],
+        v: &mut [f32],
+        one_minus_b1: f32,
+        one_minus_b2: f32,
+        eps_c2: f32,
+        scale: f32,
+    ) {
+        for (((x, &g), m), v) in x.iter_mut().zip(g).zip(m.iter_mut()).zip(v.iter_mut()) {
+            *m += one_minus_b1 * (g - *m);
+            *v += one_minus_b2 * (g * g - *v);
+            *x += *m / (denominator(*v, eps_c2) / scale);
+        }
     }
 }
 
@@ -156,7 +176,7 @@ fn fused_step(x: &mut [f32], g: &[f32], m: &mut [f32], v: &mut [f32], k: &Coeffi
 /// decays into them where a gradient stays near 0), and the clamp changes no result: the
 /// square root of anything below MIN_POSITIVE is below 1.1e-19, which vanishes in f32 when
 /// added to eps sqrt(c2) >= 1e-8 sqrt(1 - 0.999) = 3.2e-10. A NaN stays a NaN.
-#[inline]
+#[inline(always)]
 fn denominator(v: f32, eps_c2: f32) -> f32 {
     let v = if v < f32::MIN_POSITIVE {
         f32::MIN_POSITIVE

@@ -1,19 +1,52 @@
 //! The element-wise parts of the group networks' forward and backward passes, in Rust on
 //! the tensors' memory, each one pass that fuses what libtorch's operators would do in
-//! several (`group_mlp.rs` calls them between its matrix products): the narrow heads
-//! (one or two outputs: the critics' Q, the actor's mean and log-std) forward and backward,
-//! and the ReLU backward with the bias gradient of the layer below.
+//! several (`group_mlp.rs` calls them between its matrix products): the wide layers' bias
+//! and ReLU epilogue, the narrow heads (one or two outputs: the critics' Q, the actor's
+//! mean and log-std) forward and backward, the ReLU backward with the bias gradient of the
+//! layer below, and the Polyak average of the target critics.
 //!
-//! Every kernel works group by group (a group is one agent's, or one critic's, network),
-//! on the calling thread, each sum in one fixed order; plain f32 arithmetic, no fused
-//! multiply-add. So the bits do not depend on libtorch's thread count.
+//! Every kernel works group by group (a group is one agent's, or one critic's, network)
+//! on the calling thread, each sum in one order its code fixes; plain f32 arithmetic.
+//! Spreading them over scoped threads made the two-thread update slower here (the threads
+//! start while libgomp's threads still spin after the last product, `docs/trainer.md`).
 //!
 //! Shapes follow `group_mlp.rs`: activations `[G, B, width]`, weights `[G, in, out]`, bias
 //! `[G, 1, out]`, all contiguous f32 on the CPU.
 
 use tch::{Kind, Tensor};
 
-/// A contiguous f32 copy of `t` (itself when it is one already) and its elements.
+/// Define a slice kernel twice, for baseline x86-64 (SSE2, what the build targets) and
+/// with AVX2 enabled, and call the AVX2 one where the CPU has it: eight lanes instead of
+/// four. The bits are the same either way: Rust never contracts a multiply and an add into
+/// an FMA, every sum runs in the order the code spells, and IEEE arithmetic is the same at
+/// any vector width.
+macro_rules! kernel {
+    ($(#[$doc:meta])* fn $name:ident($($arg:ident: $ty:ty),* $(,)?) $body:block) => {
+        $(#[$doc])*
+        #[allow(clippy::too_many_arguments)]
+        fn $name($($arg: $ty),*) {
+            #[inline(always)]
+            #[allow(clippy::too_many_arguments)]
+            fn body($($arg: $ty),*) $body
+            #[cfg(target_arch = "x86_64")]
+            {
+                #[target_feature(enable = "avx2")]
+                #[allow(clippy::too_many_arguments)]
+                unsafe fn wide($($arg: $ty),*) {
+                    body($($arg),*)
+                }
+                if std::arch::is_x86_feature_detected!("avx2") {
+                    // SAFETY: the CPU has AVX2 (checked on the line above).
+                    return unsafe { wide($($arg),*) };
+                }
+            }
+            body($($arg),*)
+        }
+    };
+}
+pub(crate) use kernel;
+
+/// A contiguous f32 copy of `t` (itself when it is one already), to read.
 pub(crate) struct Read {
     t: Tensor,
 }
@@ -31,88 +64,41 @@ impl Read {
 
     /// The elements.
     pub(crate) fn data(&self) -> &[f32] {
-        // SAFETY: `t` is a contiguous f32 CPU tensor this struct owns a handle to, and no
-        // kernel writes to a tensor it reads.
+        // SAFETY: `t` is a contiguous f32 CPU tensor this struct holds, and no kernel
+        // writes to a tensor it reads.
         unsafe { std::slice::from_raw_parts(self.t.data_ptr() as *const f32, self.t.numel()) }
     }
 }
 
-/// A fresh `[dims]` f32 tensor of zeros and a way to write it.
-pub(crate) struct Write {
-    t: Tensor,
+/// The elements of `t`, to write in place.
+///
+/// # Safety
+/// `t` must be a contiguous f32 CPU tensor whose data nothing else reads or writes while
+/// the slice lives.
+pub(crate) unsafe fn data_mut(t: &mut Tensor) -> &mut [f32] {
+    assert!(t.is_contiguous() && t.kind() == Kind::Float);
+    std::slice::from_raw_parts_mut(t.data_ptr() as *mut f32, t.numel())
 }
 
-impl Write {
-    /// Zeros of shape `dims`.
-    pub(crate) fn zeros(dims: &[i64]) -> Self {
-        Write {
-            t: Tensor::zeros(dims, (Kind::Float, tch::Device::Cpu)),
-        }
-    }
-
-    /// An uninitialised `[dims]` tensor, for a kernel that writes every element.
-    pub(crate) fn uninit(dims: &[i64]) -> Self {
-        Write {
-            t: Tensor::empty(dims, (Kind::Float, tch::Device::Cpu)),
-        }
-    }
-
-    /// The elements, for writing.
-    fn data(&mut self) -> &mut [f32] {
-        // SAFETY: a fresh contiguous f32 CPU tensor nobody else holds yet.
-        unsafe { std::slice::from_raw_parts_mut(self.t.data_ptr() as *mut f32, self.t.numel()) }
-    }
-
-    /// The tensor.
-    pub(crate) fn done(self) -> Tensor {
-        self.t
+/// A fresh f32 tensor, zeros or uninitialised (for a kernel that writes every element).
+fn fresh(dims: &[i64], zeroed: bool) -> Tensor {
+    let opts = (Kind::Float, tch::Device::Cpu);
+    if zeroed {
+        Tensor::zeros(dims, opts)
+    } else {
+        Tensor::empty(dims, opts)
     }
 }
 
-/// Run `f(g, pieces of g)` for every group `g` in order; `outs` are the output arrays,
-/// each split into `G` equal pieces. On the calling thread: spreading these passes over
-/// scoped threads made the two-thread update slower here (the threads start while
-/// libgomp's threads still spin after the last product, `docs/trainer.md`).
-fn per_group<F>(groups: usize, outs: Vec<&mut [f32]>, f: F)
-where
-    F: Fn(usize, &mut [&mut [f32]]),
-{
-    let mut pieces: Vec<Vec<&mut [f32]>> = (0..groups).map(|_| Vec::new()).collect();
-    for out in outs {
-        let len = out.len() / groups.max(1);
-        for (g, piece) in out.chunks_mut(len.max(1)).enumerate().take(groups) {
-            pieces[g].push(piece);
-        }
-    }
-    for (g, p) in pieces.iter_mut().enumerate() {
-        f(g, p);
-    }
-}
-
-/// A narrow head's forward pass: `y[g, b, o] = bias[g, o] + sum_i a[g, b, i] w[g, i, o]`,
-/// for `a [G, B, I]`, `w [G, I, O]`, `bias [G, 1, O]`: `[G, B, O]`. (MKL's batched product
-/// with one or two output columns runs at 2-5 GFLOP/s, `docs/trainer.md`.)
-pub(crate) fn head_forward(a: &Tensor, w: &Tensor, bias: &Tensor) -> Tensor {
-    let (s, o) = (a.size(), w.size()[2] as usize);
-    let (groups, batch, inputs) = (s[0] as usize, s[1] as usize, s[2] as usize);
-    let (a, w, bias) = (Read::new(a), Read::new(w), Read::new(bias));
-    let (a, w, bias) = (a.data(), w.data(), bias.data());
-    let mut y = Write::uninit(&[groups as i64, batch as i64, o as i64]);
-    per_group(groups, vec![y.data()], |g, out| {
-        let a = &a[g * batch * inputs..(g + 1) * batch * inputs];
-        let w = &w[g * inputs * o..(g + 1) * inputs * o];
-        for col in 0..o {
-            let wc: Vec<f32> = (0..inputs).map(|i| w[i * o + col]).collect();
-            for (b, row) in a.chunks_exact(inputs).enumerate() {
-                out[0][b * o + col] = bias[g * o + col] + dot(row, &wc);
-            }
-        }
-    });
-    y.done()
+/// `(G, B, width)` of a `[G, B, width]` tensor.
+fn dims3(t: &Tensor) -> (usize, usize, usize) {
+    let s = t.size();
+    (s[0] as usize, s[1] as usize, s[2] as usize)
 }
 
 /// `sum_i x[i] y[i]` in eight interleaved partial sums (so the loop vectorises), added in
 /// a fixed order at the end.
+#[inline(always)]
 fn dot(x: &[f32], y: &[f32]) -> f32 {
     let mut acc = [0f32; 8];
     let (xc, yc) = (x.chunks_exact(8), y.chunks_exact(8));
@@ -127,6 +113,133 @@ fn dot(x: &[f32], y: &[f32]) -> f32 {
         tail += x * y;
     }
     ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7])) + tail
+}
+
+/// `sums[j] += row[j]` for every row of `rows` (rows of `sums.len()` values).
+#[inline(always)]
+fn add_rows(sums: &mut [f32], rows: &[f32]) {
+    for row in rows.chunks_exact(sums.len()) {
+        for (s, &v) in sums.iter_mut().zip(row) {
+            *s += v;
+        }
+    }
+}
+
+kernel! {
+    /// `z <- z + bias`, then the ReLU when `relu`, group by group.
+    fn add_bias_relu_k(z: &mut [f32], bias: &[f32], groups: usize, width: usize, relu: bool) {
+        let per = z.len() / groups;
+        for (z, bias) in z.chunks_exact_mut(per).zip(bias.chunks_exact(width)) {
+            for row in z.chunks_exact_mut(width) {
+                for (z, &b) in row.iter_mut().zip(bias) {
+                    let v = *z + b;
+                    *z = if relu && v <= 0.0 { 0.0 } else { v };
+                }
+            }
+        }
+    }
+}
+
+/// A wide layer's epilogue, in place on the product `z = x w` (`[G, B, H]`): `z + bias`
+/// (`bias [G, 1, H]`), then the ReLU when `relu`. One pass where `baddbmm` would first copy
+/// the bias into its output and `relu_` take a second.
+pub(crate) fn add_bias_relu(z: &mut Tensor, bias: &Tensor, relu: bool) {
+    let (groups, _, width) = dims3(z);
+    let rb = Read::new(bias);
+    // SAFETY: `z` is the product this layer just made (contiguous f32, checked), held by
+    // nobody else.
+    let zz = unsafe { data_mut(z) };
+    add_bias_relu_k(zz, rb.data(), groups, width, relu);
+}
+
+kernel! {
+    /// `y[g, b, o] = bias[g, o] + sum_i a[g, b, i] w[g, i, o]`, with `w`'s columns
+    /// transposed into `wt [G, O, I]`.
+    fn head_forward_k(y: &mut [f32], a: &[f32], wt: &[f32], bias: &[f32], groups: usize, o: usize) {
+        let inputs = wt.len() / (groups * o);
+        let per = a.len() / groups;
+        for g in 0..groups {
+            let a = &a[g * per..(g + 1) * per];
+            for (b, row) in a.chunks_exact(inputs).enumerate() {
+                for col in 0..o {
+                    let w = &wt[(g * o + col) * inputs..(g * o + col + 1) * inputs];
+                    y[(g * (per / inputs) + b) * o + col] = bias[g * o + col] + dot(row, w);
+                }
+            }
+        }
+    }
+}
+
+/// A narrow head's forward pass: `b + a w` for `a [G, B, I]`, `w [G, I, O]` (O <= 2),
+/// `bias [G, 1, O]`: `[G, B, O]`. (MKL's batched product with one or two output columns
+/// runs at 2-5 GFLOP/s, `docs/trainer.md`.)
+pub(crate) fn head_forward(a: &Tensor, w: &Tensor, bias: &Tensor) -> Tensor {
+    let (groups, batch, _) = dims3(a);
+    let o = w.size()[2];
+    let (ra, rwt, rb) = (Read::new(a), Read::new(&w.transpose(1, 2)), Read::new(bias));
+    let mut y = fresh(&[groups as i64, batch as i64, o], false);
+    // SAFETY: `y` is fresh.
+    let yy = unsafe { data_mut(&mut y) };
+    head_forward_k(yy, ra.data(), rwt.data(), rb.data(), groups, o as usize);
+    y
+}
+
+kernel! {
+    /// The head backward's passes, group by group: `below = (dy w^T) * (a > 0)`, and with
+    /// weight gradients `dwt [G, O, I] = sum_b dy^T a`, `db = sum_b dy`, `below_bias = sum_b
+    /// below` (the slices are empty without them).
+    fn head_backward_k(
+        below: &mut [f32],
+        dwt: &mut [f32],
+        db: &mut [f32],
+        below_bias: &mut [f32],
+        a: &[f32],
+        wt: &[f32],
+        dy: &[f32],
+        groups: usize,
+        o: usize,
+    ) {
+        let inputs = wt.len() / (groups * o);
+        let batch = a.len() / (groups * inputs);
+        let weight_grads = !dwt.is_empty();
+        for g in 0..groups {
+            let wt = &wt[g * o * inputs..(g + 1) * o * inputs];
+            for b in 0..batch {
+                let r = (g * batch + b) * inputs;
+                let (row, out) = (&a[r..r + inputs], &mut below[r..r + inputs]);
+                let d = &dy[(g * batch + b) * o..(g * batch + b + 1) * o];
+                let w0 = &wt[..inputs];
+                if o == 2 {
+                    let (d0, d1, w1) = (d[0], d[1], &wt[inputs..2 * inputs]);
+                    for (((out, &x), &w0), &w1) in out.iter_mut().zip(row).zip(w0).zip(w1) {
+                        let v = d0 * w0 + d1 * w1;
+                        *out = if x > 0.0 { v } else { 0.0 };
+                    }
+                } else {
+                    for (i, (out, &x)) in out.iter_mut().zip(row).enumerate() {
+                        let mut v = d[0] * w0[i];
+                        for col in 1..o {
+                            v += d[col] * wt[col * inputs + i];
+                        }
+                        *out = if x > 0.0 { v } else { 0.0 };
+                    }
+                }
+                if weight_grads {
+                    for col in 0..o {
+                        db[g * o + col] += d[col];
+                        let dw = &mut dwt[(g * o + col) * inputs..(g * o + col + 1) * inputs];
+                        for (s, &x) in dw.iter_mut().zip(row) {
+                            *s += x * d[col];
+                        }
+                    }
+                    let sums = &mut below_bias[g * inputs..(g + 1) * inputs];
+                    for (s, &v) in sums.iter_mut().zip(out.iter()) {
+                        *s += v;
+                    }
+                }
+            }
+        }
+    }
 }
 
 /// What [`head_backward`] returns.
@@ -145,88 +258,60 @@ pub(crate) struct HeadGrads {
 /// with its batch sums, the bias gradient of the layer below (if `weight_grads`). One pass
 /// over `a` for all of them.
 pub(crate) fn head_backward(a: &Tensor, w: &Tensor, dy: &Tensor, weight_grads: bool) -> HeadGrads {
-    let (s, o) = (a.size(), w.size()[2] as usize);
-    let (groups, batch, inputs) = (s[0] as usize, s[1] as usize, s[2] as usize);
-    let (ra, rw, rdy) = (Read::new(a), Read::new(w), Read::new(dy));
-    let (a, w, dy) = (ra.data(), rw.data(), rdy.data());
-    let (g_, b_, i_, o_) = (groups as i64, batch as i64, inputs as i64, o as i64);
-    let mut below = Write::uninit(&[g_, b_, i_]);
-    let mut dw = Write::uninit(&[g_, i_, o_]);
-    let mut db = Write::zeros(&[g_, 1, o_]);
-    let mut below_bias = Write::zeros(&[g_, 1, i_]);
-    let outs = if weight_grads {
-        vec![below.data(), dw.data(), db.data(), below_bias.data()]
-    } else {
-        vec![below.data()]
+    let (groups, batch, inputs) = dims3(a);
+    let o = w.size()[2];
+    let (g_, i_) = (groups as i64, inputs as i64);
+    let (ra, rwt, rdy) = (Read::new(a), Read::new(&w.transpose(1, 2)), Read::new(dy));
+    let mut below = fresh(&[g_, batch as i64, i_], false);
+    let sized = |dims: &[i64]| if weight_grads { dims.to_vec() } else { vec![0] };
+    let mut dwt = fresh(&sized(&[g_, o, i_]), true);
+    let mut db = fresh(&sized(&[g_, 1, o]), true);
+    let mut below_bias = fresh(&sized(&[g_, 1, i_]), true);
+    // SAFETY: four fresh tensors.
+    let (bl, dw, dbb, bb) = unsafe {
+        (
+            data_mut(&mut below),
+            data_mut(&mut dwt),
+            data_mut(&mut db),
+            data_mut(&mut below_bias),
+        )
     };
-    per_group(groups, outs, |g, out| {
-        let a = &a[g * batch * inputs..(g + 1) * batch * inputs];
-        let w = &w[g * inputs * o..(g + 1) * inputs * o];
-        let dy = &dy[g * batch * o..(g + 1) * batch * o];
-        let wc: Vec<Vec<f32>> = (0..o)
-            .map(|col| (0..inputs).map(|i| w[i * o + col]).collect())
-            .collect();
-        // Column-major weight gradients while summing (each a contiguous, vectorisable
-        // accumulation), interleaved into `[I, O]` at the end.
-        let mut dwc = vec![vec![0f32; inputs]; if weight_grads { o } else { 0 }];
-        let (below, rest) = out.split_at_mut(1);
-        let below = &mut *below[0];
-        let mut sums = rest.iter_mut();
-        let (dw, db, below_bias) = (sums.next(), sums.next(), sums.next());
-        let mut below_bias = below_bias.map(|s| &mut **s);
-        let mut db = db.map(|s| &mut **s);
-        for b in 0..batch {
-            let (row, d) = (&a[b * inputs..(b + 1) * inputs], &dy[b * o..(b + 1) * o]);
-            let below = &mut below[b * inputs..(b + 1) * inputs];
-            match o {
-                1 => {
-                    let (d0, w0) = (d[0], &wc[0][..]);
-                    for ((out, &x), &w0) in below.iter_mut().zip(row).zip(w0) {
-                        let v = d0 * w0;
-                        *out = if x > 0.0 { v } else { 0.0 };
-                    }
-                }
-                2 => {
-                    let (d0, d1, w0, w1) = (d[0], d[1], &wc[0][..], &wc[1][..]);
-                    for (((out, &x), &w0), &w1) in below.iter_mut().zip(row).zip(w0).zip(w1) {
-                        let v = d0 * w0 + d1 * w1;
-                        *out = if x > 0.0 { v } else { 0.0 };
-                    }
-                }
-                _ => {
-                    for (i, out) in below.iter_mut().enumerate() {
-                        let mut v = d[0] * wc[0][i];
-                        for col in 1..o {
-                            v += d[col] * wc[col][i];
-                        }
-                        *out = if row[i] > 0.0 { v } else { 0.0 };
-                    }
-                }
-            }
-            if let (Some(db), Some(below_bias)) = (db.as_deref_mut(), below_bias.as_deref_mut()) {
-                for (col, dwc) in dwc.iter_mut().enumerate() {
-                    db[col] += d[col];
-                    for (s, &x) in dwc.iter_mut().zip(row) {
-                        *s += x * d[col];
-                    }
-                }
-                for (s, &v) in below_bias.iter_mut().zip(below.iter()) {
-                    *s += v;
-                }
-            }
-        }
-        if let Some(dw) = dw {
-            for (col, dwc) in dwc.iter().enumerate() {
-                for (i, &v) in dwc.iter().enumerate() {
-                    dw[i * o + col] = v;
-                }
-            }
-        }
-    });
+    head_backward_k(
+        bl,
+        dw,
+        dbb,
+        bb,
+        ra.data(),
+        rwt.data(),
+        rdy.data(),
+        groups,
+        o as usize,
+    );
     HeadGrads {
-        weights: weight_grads.then(|| (dw.done(), db.done())),
-        below: below.done(),
-        below_bias: weight_grads.then(|| below_bias.done()),
+        weights: weight_grads.then(|| (dwt.transpose(1, 2).contiguous(), db)),
+        below,
+        below_bias: weight_grads.then_some(below_bias),
+    }
+}
+
+kernel! {
+    /// `d <- d * (a > 0)`, and with `sums` non-empty its batch sums, group by group.
+    fn relu_backward_k(d: &mut [f32], sums: &mut [f32], a: &[f32], groups: usize, width: usize) {
+        let per = d.len() / groups;
+        for g in 0..groups {
+            let d = &mut d[g * per..(g + 1) * per];
+            let a = &a[g * per..(g + 1) * per];
+            for (d, a) in d.chunks_exact_mut(width).zip(a.chunks_exact(width)) {
+                for (d, &a) in d.iter_mut().zip(a) {
+                    *d = if a > 0.0 { *d } else { 0.0 };
+                }
+                if !sums.is_empty() {
+                    for (s, &v) in sums[g * width..(g + 1) * width].iter_mut().zip(d.iter()) {
+                        *s += v;
+                    }
+                }
+            }
+        }
     }
 }
 
@@ -234,102 +319,83 @@ pub(crate) fn head_backward(a: &Tensor, w: &Tensor, dy: &Tensor, weight_grads: b
 /// `a` its output) becomes 0 where `a` is 0, in place; with `bias_grad`, also the batch
 /// sums of the result `[G, 1, H]`, the bias gradient of the layer below.
 pub(crate) fn relu_backward(d: &mut Tensor, a: &Tensor, bias_grad: bool) -> Option<Tensor> {
-    let s = a.size();
-    let (groups, batch, width) = (s[0] as usize, s[1] as usize, s[2] as usize);
-    assert!(d.is_contiguous() && d.kind() == Kind::Float && d.size() == s);
+    let (groups, _, width) = dims3(a);
+    assert_eq!(d.size(), a.size());
     let ra = Read::new(a);
-    let a = ra.data();
-    // SAFETY: `d` is a contiguous f32 CPU tensor (checked above) that only this call
-    // touches while the slice lives.
-    let dd = unsafe { std::slice::from_raw_parts_mut(d.data_ptr() as *mut f32, d.numel()) };
-    let mut sums = Write::zeros(&[s[0], 1, s[2]]);
-    let outs = if bias_grad {
-        vec![dd, sums.data()]
+    let dims = if bias_grad {
+        vec![groups as i64, 1, width as i64]
     } else {
-        vec![dd]
+        vec![0]
     };
-    per_group(groups, outs, |g, out| {
-        let a = &a[g * batch * width..(g + 1) * batch * width];
-        let (d, rest) = out.split_at_mut(1);
-        let d = &mut *d[0];
-        let mut sums = rest.first_mut().map(|s| &mut **s);
-        for (d, a) in d.chunks_exact_mut(width).zip(a.chunks_exact(width)) {
-            for (d, &a) in d.iter_mut().zip(a) {
-                *d = if a > 0.0 { *d } else { 0.0 };
-            }
-            if let Some(sums) = sums.as_deref_mut() {
-                for (s, &v) in sums.iter_mut().zip(d.iter()) {
-                    *s += v;
-                }
-            }
+    let mut sums = fresh(&dims, true);
+    // SAFETY: `d` is the product this backward step just made (contiguous f32, checked),
+    // `sums` is fresh.
+    let (dd, ss) = unsafe { (data_mut(d), data_mut(&mut sums)) };
+    relu_backward_k(dd, ss, ra.data(), groups, width);
+    bias_grad.then_some(sums)
+}
+
+kernel! {
+    /// The batch sums of `d`, group by group.
+    fn batch_sums_k(sums: &mut [f32], d: &[f32], groups: usize) {
+        let (width, per) = (sums.len() / groups, d.len() / groups);
+        for g in 0..groups {
+            add_rows(&mut sums[g * width..(g + 1) * width], &d[g * per..(g + 1) * per]);
         }
-    });
-    bias_grad.then(|| sums.done())
+    }
 }
 
 /// The batch sums of `d [G, B, H]`: `[G, 1, H]` (a bias gradient).
 pub(crate) fn batch_sums(d: &Tensor) -> Tensor {
-    let s = d.size();
-    let (groups, batch, width) = (s[0] as usize, s[1] as usize, s[2] as usize);
+    let (groups, _, width) = dims3(d);
     let rd = Read::new(d);
-    let d = rd.data();
-    let mut sums = Write::zeros(&[s[0], 1, s[2]]);
-    per_group(groups, vec![sums.data()], |g, out| {
-        for row in d[g * batch * width..(g + 1) * batch * width].chunks_exact(width) {
-            for (s, &v) in out[0].iter_mut().zip(row) {
-                *s += v;
+    let mut sums = fresh(&[groups as i64, 1, width as i64], true);
+    // SAFETY: `sums` is fresh.
+    batch_sums_k(unsafe { data_mut(&mut sums) }, rd.data(), groups);
+    sums
+}
+
+kernel! {
+    /// `out[g, b] = sum_j dz[g, b, j] wrow[g, j]`.
+    fn input_column_grad_k(out: &mut [f32], dz: &[f32], wrow: &[f32], groups: usize) {
+        let width = wrow.len() / groups;
+        let batch = out.len() / groups;
+        for g in 0..groups {
+            let w = &wrow[g * width..(g + 1) * width];
+            for b in 0..batch {
+                let r = (g * batch + b) * width;
+                out[g * batch + b] = dot(&dz[r..r + width], w);
             }
         }
-    });
-    sums.done()
+    }
 }
 
 /// One column of a first layer's input gradient: `sum_j dz[g, b, j] w[g, col, j]`, for
 /// `dz [G, B, H]` and `w [G, I, H]`: `[G, B, 1]` (the actor loss needs dQ/da only, the
 /// action being the critics' last input).
 pub(crate) fn input_column_grad(dz: &Tensor, w: &Tensor, col: usize) -> Tensor {
-    let (s, inputs) = (dz.size(), w.size()[1] as usize);
-    let (groups, batch, width) = (s[0] as usize, s[1] as usize, s[2] as usize);
-    let (rd, rw) = (Read::new(dz), Read::new(w));
-    let (dz, w) = (rd.data(), rw.data());
-    let mut out = Write::uninit(&[s[0], s[1], 1]);
-    per_group(groups, vec![out.data()], |g, o| {
-        let wc = &w[(g * inputs + col) * width..(g * inputs + col + 1) * width];
-        for (b, row) in dz[g * batch * width..(g + 1) * batch * width]
-            .chunks_exact(width)
-            .enumerate()
-        {
-            o[0][b] = dot(row, wc);
-        }
-    });
-    out.done()
+    let (groups, batch, _) = dims3(dz);
+    let (rd, rw) = (Read::new(dz), Read::new(&w.select(1, col as i64)));
+    let mut out = fresh(&[groups as i64, batch as i64, 1], false);
+    // SAFETY: `out` is fresh.
+    input_column_grad_k(unsafe { data_mut(&mut out) }, rd.data(), rw.data(), groups);
+    out
 }
 
-/// A wide layer's epilogue, in place on the product `z = x w` (`[G, B, H]`): `z + bias`
-/// (`bias [G, 1, H]`), then the ReLU when `relu`. One pass where `baddbmm` would first copy
-/// the bias into its output and `relu_` take a second.
-pub(crate) fn add_bias_relu(z: &mut Tensor, bias: &Tensor, relu: bool) {
-    let s = z.size();
-    let (groups, batch, width) = (s[0] as usize, s[1] as usize, s[2] as usize);
-    assert!(z.is_contiguous() && z.kind() == Kind::Float);
-    let rb = Read::new(bias);
-    let bias = rb.data();
-    // SAFETY: `z` is a contiguous f32 CPU tensor (checked above) that only this call
-    // touches while the slice lives.
-    let zz = unsafe { std::slice::from_raw_parts_mut(z.data_ptr() as *mut f32, z.numel()) };
-    per_group(groups, vec![zz], |g, out| {
-        let bias = &bias[g * width..(g + 1) * width];
-        for row in out[0].chunks_exact_mut(width).take(batch) {
-            if relu {
-                for (z, &b) in row.iter_mut().zip(bias) {
-                    let v = *z + b;
-                    *z = if v > 0.0 { v } else { 0.0 };
-                }
-            } else {
-                for (z, &b) in row.iter_mut().zip(bias) {
-                    *z += b;
-                }
-            }
+kernel! {
+    /// `t <- t + tau (s - t)`.
+    fn polyak_k(t: &mut [f32], s: &[f32], tau: f32) {
+        for (t, &s) in t.iter_mut().zip(s) {
+            *t += tau * (s - *t);
         }
-    });
+    }
+}
+
+/// Polyak averaging in place: `target <- target + tau (source - target)` (PyTorch's
+/// `lerp_` below weight 0.5), for tensors of one shape.
+pub(crate) fn polyak(target: &mut Tensor, source: &Tensor, tau: f64) {
+    assert_eq!(target.size(), source.size());
+    let rs = Read::new(source);
+    // SAFETY: a target network's parameter, which only the Polyak step writes.
+    polyak_k(unsafe { data_mut(target) }, rs.data(), tau as f32);
 }

@@ -516,17 +516,15 @@ impl Agents {
         // Polyak-averaged targets: target <- tau source + (1 - tau) target.
         if self.updates % self.cfg.target_network_frequency.max(1) as i64 == 0 {
             let tau = self.cfg.tau;
-            tch::no_grad(|| {
-                for (t, s) in self
-                    .critics_target
-                    .layers
-                    .iter_mut()
-                    .zip(&self.critics.layers)
-                {
-                    let _ = t.w.lerp_(&s.w, tau);
-                    let _ = t.b.lerp_(&s.b, tau);
-                }
-            });
+            for (t, s) in self
+                .critics_target
+                .layers
+                .iter_mut()
+                .zip(&self.critics.layers)
+            {
+                crate::group_kernels::polyak(&mut t.w, &s.w, tau);
+                crate::group_kernels::polyak(&mut t.b, &s.b, tau);
+            }
         }
         self.updates += 1;
         losses

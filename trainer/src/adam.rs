@@ -9,6 +9,7 @@
 //! libtorch's operators the same step took seven passes and MKL's square root, 16 % of an
 //! update's time (`docs/trainer.md`, *Where the time goes*).
 
+use crate::omp_team::{on_team, share, Pieces};
 use tch::Tensor;
 
 /// Adam (PyTorch semantics: bias-corrected moments, eps outside the square root) over a
@@ -92,18 +93,30 @@ impl Adam {
                 }
             });
         }
-        for s in work {
-            fused_step(
-                s.x,
-                s.g,
-                s.m,
-                s.v,
-                k.one_minus_b1,
-                k.one_minus_b2,
-                k.eps_c2,
-                k.scale,
-            );
-        }
+        // Every tensor's elements shared out over libtorch's threads (element-wise: the bits
+        // do not depend on the split).
+        let work: Vec<_> = work
+            .into_iter()
+            .map(|s| (Pieces::new(s.x), s.g, Pieces::new(s.m), Pieces::new(s.v)))
+            .collect();
+        on_team(tch::get_num_threads().max(1) as usize, &|t, n| {
+            for (x, g, m, v) in &work {
+                let r = share(g.len(), t, n);
+                // SAFETY: each thread updates its own share of each tensor.
+                let (x, m, v) =
+                    unsafe { (x.range(r.clone()), m.range(r.clone()), v.range(r.clone())) };
+                fused_step(
+                    x,
+                    &g[r],
+                    m,
+                    v,
+                    k.one_minus_b1,
+                    k.one_minus_b2,
+                    k.eps_c2,
+                    k.scale,
+                );
+            }
+        });
     }
 
     /// The moments, named `adam_m.<param>` / `adam_v.<param>`.

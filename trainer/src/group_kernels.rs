@@ -5,14 +5,16 @@
 //! mean and log-std) forward and backward, the ReLU backward with the bias gradient of the
 //! layer below, and the Polyak average of the target critics.
 //!
-//! Every kernel works group by group (a group is one agent's, or one critic's, network)
-//! on the calling thread, each sum in one order its code fixes; plain f32 arithmetic.
-//! Spreading them over scoped threads made the two-thread update slower here (the threads
-//! start while libgomp's threads still spin after the last product, `docs/trainer.md`).
+//! Every kernel works group by group (a group is one agent's, or one critic's, network),
+//! each sum in one order its code fixes, plain f32 arithmetic; the groups are shared out
+//! over libtorch's threads on libgomp's team (`omp_team.rs`), so the bits do not depend on
+//! the thread count.
 //!
 //! Shapes follow `group_mlp.rs`: activations `[G, B, width]`, weights `[G, in, out]`, bias
 //! `[G, 1, out]`, all contiguous f32 on the CPU.
 
+use crate::omp_team::{on_team, share, Pieces};
+use std::ops::Range;
 use tch::{Kind, Tensor};
 
 /// Define a slice kernel twice, for baseline x86-64 (SSE2, what the build targets) and
@@ -90,6 +92,23 @@ fn fresh(dims: &[i64], zeroed: bool) -> Tensor {
     }
 }
 
+/// Run `k(groups of this thread)` for shares of `0..groups` on libtorch's threads (the
+/// team of its kernels, `omp_team.rs`); a thread with no group does nothing.
+fn over_groups(groups: usize, k: &(dyn Fn(Range<usize>) + Sync)) {
+    let threads = (tch::get_num_threads().max(1) as usize).min(groups);
+    on_team(threads, &|t, n| {
+        let r = share(groups, t, n);
+        if !r.is_empty() {
+            k(r)
+        }
+    });
+}
+
+/// Elements `groups` of an array of `per` elements per group.
+fn rows(r: &Range<usize>, per: usize) -> Range<usize> {
+    r.start * per..r.end * per
+}
+
 /// `(G, B, width)` of a `[G, B, width]` tensor.
 fn dims3(t: &Tensor) -> (usize, usize, usize) {
     let s = t.size();
@@ -149,7 +168,13 @@ pub(crate) fn add_bias_relu(z: &mut Tensor, bias: &Tensor, relu: bool) {
     // SAFETY: `z` is the product this layer just made (contiguous f32, checked), held by
     // nobody else.
     let zz = unsafe { data_mut(z) };
-    add_bias_relu_k(zz, rb.data(), groups, width, relu);
+    let (per, bias) = (zz.len() / groups, rb.data());
+    let z = Pieces::new(zz);
+    over_groups(groups, &|r| {
+        // SAFETY: each thread writes its own groups.
+        let z = unsafe { z.range(rows(&r, per)) };
+        add_bias_relu_k(z, &bias[rows(&r, width)], r.len(), width, relu);
+    });
 }
 
 kernel! {
@@ -180,7 +205,15 @@ pub(crate) fn head_forward(a: &Tensor, w: &Tensor, bias: &Tensor) -> Tensor {
     let mut y = fresh(&[groups as i64, batch as i64, o], false);
     // SAFETY: `y` is fresh.
     let yy = unsafe { data_mut(&mut y) };
-    head_forward_k(yy, ra.data(), rwt.data(), rb.data(), groups, o as usize);
+    let (o, inputs) = (o as usize, a.size()[2] as usize);
+    let (a, wt, bias) = (ra.data(), rwt.data(), rb.data());
+    let y_parts = Pieces::new(yy);
+    over_groups(groups, &|r| {
+        // SAFETY: each thread writes its own groups.
+        let y = unsafe { y_parts.range(rows(&r, batch * o)) };
+        let (a, wt) = (&a[rows(&r, batch * inputs)], &wt[rows(&r, o * inputs)]);
+        head_forward_k(y, a, wt, &bias[rows(&r, o)], r.len(), o);
+    });
     y
 }
 
@@ -331,7 +364,13 @@ pub(crate) fn relu_backward(d: &mut Tensor, a: &Tensor, bias_grad: bool) -> Opti
     // SAFETY: `d` is the product this backward step just made (contiguous f32, checked),
     // `sums` is fresh.
     let (dd, ss) = unsafe { (data_mut(d), data_mut(&mut sums)) };
-    relu_backward_k(dd, ss, ra.data(), groups, width);
+    let (per, sums_per, a) = (dd.len() / groups, ss.len() / groups, ra.data());
+    let (dd, ss) = (Pieces::new(dd), Pieces::new(ss));
+    over_groups(groups, &|r| {
+        // SAFETY: each thread writes its own groups.
+        let (d, s) = unsafe { (dd.range(rows(&r, per)), ss.range(rows(&r, sums_per))) };
+        relu_backward_k(d, s, &a[rows(&r, per)], r.len(), width);
+    });
     bias_grad.then_some(sums)
 }
 
@@ -351,7 +390,14 @@ pub(crate) fn batch_sums(d: &Tensor) -> Tensor {
     let rd = Read::new(d);
     let mut sums = fresh(&[groups as i64, 1, width as i64], true);
     // SAFETY: `sums` is fresh.
-    batch_sums_k(unsafe { data_mut(&mut sums) }, rd.data(), groups);
+    let (ss, d) = (unsafe { data_mut(&mut sums) }, rd.data());
+    let per = d.len() / groups;
+    let ss = Pieces::new(ss);
+    over_groups(groups, &|r| {
+        // SAFETY: each thread writes its own groups.
+        let s = unsafe { ss.range(rows(&r, width)) };
+        batch_sums_k(s, &d[rows(&r, per)], r.len());
+    });
     sums
 }
 
@@ -378,7 +424,19 @@ pub(crate) fn input_column_grad(dz: &Tensor, w: &Tensor, col: usize) -> Tensor {
     let (rd, rw) = (Read::new(dz), Read::new(&w.select(1, col as i64)));
     let mut out = fresh(&[groups as i64, batch as i64, 1], false);
     // SAFETY: `out` is fresh.
-    input_column_grad_k(unsafe { data_mut(&mut out) }, rd.data(), rw.data(), groups);
+    let (oo, dz, wrow) = (unsafe { data_mut(&mut out) }, rd.data(), rw.data());
+    let width = wrow.len() / groups;
+    let oo = Pieces::new(oo);
+    over_groups(groups, &|r| {
+        // SAFETY: each thread writes its own groups.
+        let o = unsafe { oo.range(rows(&r, batch)) };
+        input_column_grad_k(
+            o,
+            &dz[rows(&r, batch * width)],
+            &wrow[rows(&r, width)],
+            r.len(),
+        );
+    });
     out
 }
 
@@ -397,5 +455,12 @@ pub(crate) fn polyak(target: &mut Tensor, source: &Tensor, tau: f64) {
     assert_eq!(target.size(), source.size());
     let rs = Read::new(source);
     // SAFETY: a target network's parameter, which only the Polyak step writes.
-    polyak_k(unsafe { data_mut(target) }, rs.data(), tau as f32);
+    let (t, src) = (unsafe { data_mut(target) }, rs.data());
+    let len = t.len();
+    let t = Pieces::new(t);
+    on_team(tch::get_num_threads().max(1) as usize, &|i, n| {
+        let r = share(len, i, n);
+        // SAFETY: each thread writes its own share.
+        polyak_k(unsafe { t.range(r.clone()) }, &src[r], tau as f32);
+    });
 }

@@ -20,6 +20,7 @@ pub mod group_mlp;
 pub mod lagrangian;
 pub mod metrics;
 pub mod objective;
+mod omp_team;
 pub mod replay;
 pub mod reproduce;
 pub mod sac;

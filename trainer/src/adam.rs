@@ -3,7 +3,7 @@
 //!
 //! The parameters are the agents' stacked tensors (one per layer for all agents, see
 //! `sac.rs`), and one step of one tensor is a single pass over its elements, in Rust on
-//! the tensors' memory ([`fused_step`]): PyTorch's single-tensor Adam `m.lerp_(g, 1 - b1)`,
+//! the tensors' memory (`fused_step`): PyTorch's single-tensor Adam `m.lerp_(g, 1 - b1)`,
 //! `v.lerp_(g^2, 1 - b2)`, `p -= lr / c1 * m / (sqrt(v) / sqrt(c2) + eps)`, written as
 //! `p += m / ((sqrt(v) + eps sqrt(c2)) / (-lr sqrt(c2) / c1))` (the same quantity). With
 //! libtorch's operators the same step took seven passes and MKL's square root, 16 % of an

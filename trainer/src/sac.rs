@@ -676,21 +676,19 @@ mod tests {
                 Tensor::run_backward(&[per_agent.sum(Kind::Float)], &params, false, false);
             let reference_loss = per_agent.mean(Kind::Float).double_value(&[]);
 
-            {
-                let (grads, loss) = agents.actor_grads(&obs, &obs, &eps, &alpha, lambda);
-                assert!((loss - reference_loss).abs() <= 1e-6 * reference_loss.abs().max(1.0));
-                for (i, (m, r)) in grads.iter().zip(&reference).enumerate() {
-                    let err = (m - r).abs().max().double_value(&[]);
-                    let size = r.abs().max().double_value(&[]);
-                    assert!(
-                        err <= 1e-4 * size.max(1e-3),
-                        "cost {cost}, masked {masked}, parameter {i}: {err:e} at size {size:e}"
-                    );
-                }
-                if masked {
-                    let w = &grads[0];
-                    assert_eq!(w.narrow(1, 4, 1).abs().max().double_value(&[]), 0.0);
-                }
+            let (grads, loss) = agents.actor_grads(&obs, &obs, &eps, &alpha, lambda);
+            assert!((loss - reference_loss).abs() <= 1e-6 * reference_loss.abs().max(1.0));
+            for (i, (m, r)) in grads.iter().zip(&reference).enumerate() {
+                let err = (m - r).abs().max().double_value(&[]);
+                let size = r.abs().max().double_value(&[]);
+                assert!(
+                    err <= 1e-4 * size.max(1e-3),
+                    "cost {cost}, masked {masked}, parameter {i}: {err:e} at size {size:e}"
+                );
+            }
+            if masked {
+                let w = &grads[0];
+                assert_eq!(w.narrow(1, 4, 1).abs().max().double_value(&[]), 0.0);
             }
         }
     }

@@ -9,6 +9,7 @@
 //! libtorch's operators the same step took seven passes and MKL's square root, 16 % of an
 //! update's time (`docs/trainer.md`, *Where the time goes*).
 
+use crate::group_kernels::{data_mut, Read};
 use crate::omp_team::{on_team, share, Pieces};
 use tch::Tensor;
 
@@ -63,11 +64,11 @@ impl Adam {
             eps_c2: (Self::EPS * c2_sqrt) as f32,
             scale: (-self.lr * c2_sqrt / c1) as f32,
         };
-        // Contiguous, and kept alive while the slices below read them; undefined for a
+        // Contiguous f32, and kept alive while the slices below read them; `None` for a
         // parameter the loss does not reach.
-        let grads: Vec<Tensor> = grads
-            .into_iter()
-            .map(|g| if g.defined() { g.contiguous() } else { g })
+        let grads: Vec<Option<Read>> = grads
+            .iter()
+            .map(|g| g.defined().then(|| Read::new(g)))
             .collect();
         let mut work = Vec::with_capacity(self.vars.len());
         for (((x, m), v), g) in self
@@ -77,19 +78,16 @@ impl Adam {
             .zip(&mut self.v)
             .zip(&grads)
         {
-            if !g.defined() {
-                continue;
-            }
-            // SAFETY: `x`, `m`, `v` and `g` are distinct contiguous f32 CPU tensors of one
-            // shape (the moments were made with `zeros_like`, `g` is the gradient libtorch
-            // computed for `x`, made contiguous above and alive until the end of this
-            // function), and nothing else touches their data while the slices live.
+            let Some(g) = g else { continue };
+            // SAFETY: `x`, `m` and `v` are distinct contiguous f32 CPU tensors of one shape
+            // (the moments were made with `zeros_like`), and nothing else touches their data
+            // while the slices live.
             work.push(unsafe {
                 Slices {
-                    x: f32_slice_mut(x),
-                    g: std::slice::from_raw_parts(g.data_ptr() as *const f32, g.numel()),
-                    m: f32_slice_mut(m),
-                    v: f32_slice_mut(v),
+                    x: data_mut(x),
+                    g: g.data(),
+                    m: data_mut(m),
+                    v: data_mut(v),
                 }
             });
         }
@@ -146,16 +144,6 @@ struct Slices<'a> {
     g: &'a [f32],
     m: &'a mut [f32],
     v: &'a mut [f32],
-}
-
-/// A contiguous f32 CPU tensor's elements.
-///
-/// # Safety
-/// `t` must be a contiguous f32 tensor on the CPU whose data nothing else reads or writes
-/// while the slice lives.
-unsafe fn f32_slice_mut(t: &mut Tensor) -> &mut [f32] {
-    debug_assert!(t.is_contiguous() && t.kind() == tch::Kind::Float);
-    std::slice::from_raw_parts_mut(t.data_ptr() as *mut f32, t.numel())
 }
 
 crate::group_kernels::kernel! {

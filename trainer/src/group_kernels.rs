@@ -66,6 +66,10 @@ impl Read {
 
     /// The elements.
     pub(crate) fn data(&self) -> &[f32] {
+        if self.t.numel() == 0 {
+            // An empty tensor's data pointer may be null, which no slice may hold.
+            return &[];
+        }
         // SAFETY: `t` is a contiguous f32 CPU tensor this struct holds, and no kernel
         // writes to a tensor it reads.
         unsafe { std::slice::from_raw_parts(self.t.data_ptr() as *const f32, self.t.numel()) }
@@ -79,6 +83,10 @@ impl Read {
 /// the slice lives.
 pub(crate) unsafe fn data_mut(t: &mut Tensor) -> &mut [f32] {
     assert!(t.is_contiguous() && t.kind() == Kind::Float);
+    if t.numel() == 0 {
+        // An empty tensor's data pointer may be null, which no slice may hold.
+        return &mut [];
+    }
     std::slice::from_raw_parts_mut(t.data_ptr() as *mut f32, t.numel())
 }
 

@@ -10,7 +10,7 @@
 //! update's time (`docs/trainer.md`, *Where the time goes*).
 
 use crate::group_kernels::{data_mut, Read};
-use crate::omp_team::{on_team, share, Pieces};
+use crate::omp_team::{on_team, share, torch_threads, Pieces};
 use tch::Tensor;
 
 /// Adam (PyTorch semantics: bias-corrected moments, eps outside the square root) over a
@@ -82,37 +82,18 @@ impl Adam {
             // SAFETY: `x`, `m` and `v` are distinct contiguous f32 CPU tensors of one shape
             // (the moments were made with `zeros_like`), and nothing else touches their data
             // while the slices live.
-            work.push(unsafe {
-                Slices {
-                    x: data_mut(x),
-                    g: g.data(),
-                    m: data_mut(m),
-                    v: data_mut(v),
-                }
-            });
+            let (x, m, v) = unsafe { (data_mut(x), data_mut(m), data_mut(v)) };
+            work.push((Pieces::new(x), g.data(), Pieces::new(m), Pieces::new(v)));
         }
         // Every tensor's elements shared out over libtorch's threads (element-wise: the bits
         // do not depend on the split).
-        let work: Vec<_> = work
-            .into_iter()
-            .map(|s| (Pieces::new(s.x), s.g, Pieces::new(s.m), Pieces::new(s.v)))
-            .collect();
-        on_team(tch::get_num_threads().max(1) as usize, &|t, n| {
+        on_team(torch_threads(), &|t, n| {
             for (x, g, m, v) in &work {
                 let r = share(g.len(), t, n);
                 // SAFETY: each thread updates its own share of each tensor.
                 let (x, m, v) =
                     unsafe { (x.range(r.clone()), m.range(r.clone()), v.range(r.clone())) };
-                fused_step(
-                    x,
-                    &g[r],
-                    m,
-                    v,
-                    k.one_minus_b1,
-                    k.one_minus_b2,
-                    k.eps_c2,
-                    k.scale,
-                );
+                fused_step(x, &g[r], m, v, &k);
             }
         });
     }
@@ -138,14 +119,6 @@ struct Coefficients {
     scale: f32,
 }
 
-/// One parameter tensor's elements, its gradient's and its moments'.
-struct Slices<'a> {
-    x: &'a mut [f32],
-    g: &'a [f32],
-    m: &'a mut [f32],
-    v: &'a mut [f32],
-}
-
 crate::group_kernels::kernel! {
     /// One Adam step of one parameter tensor, every element in a single pass (libtorch's
     /// operators would take seven passes over the tensors: two `lerp`s, a square, the clamp,
@@ -159,15 +132,12 @@ crate::group_kernels::kernel! {
         g: &[f32],
         m: &mut [f32],
         v: &mut [f32],
-        one_minus_b1: f32,
-        one_minus_b2: f32,
-        eps_c2: f32,
-        scale: f32,
+        k: &Coefficients,
     ) {
         for (((x, &g), m), v) in x.iter_mut().zip(g).zip(m.iter_mut()).zip(v.iter_mut()) {
-            *m += one_minus_b1 * (g - *m);
-            *v += one_minus_b2 * (g * g - *v);
-            *x += *m / (denominator(*v, eps_c2) / scale);
+            *m += k.one_minus_b1 * (g - *m);
+            *v += k.one_minus_b2 * (g * g - *v);
+            *x += *m / (denominator(*v, k.eps_c2) / k.scale);
         }
     }
 }

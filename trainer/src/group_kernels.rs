@@ -13,7 +13,7 @@
 //! Shapes follow `group_mlp.rs`: activations `[G, B, width]`, weights `[G, in, out]`, bias
 //! `[G, 1, out]`, all contiguous f32 on the CPU.
 
-use crate::omp_team::{on_team, share, Pieces};
+use crate::omp_team::{on_team, share, torch_threads, Pieces};
 use std::ops::Range;
 use tch::{Kind, Tensor};
 
@@ -103,7 +103,7 @@ fn fresh(dims: &[i64], zeroed: bool) -> Tensor {
 /// Run `k(groups of this thread)` for shares of `0..groups` on libtorch's threads (the
 /// team of its kernels, `omp_team.rs`); a thread with no group does nothing.
 fn over_groups(groups: usize, k: &(dyn Fn(Range<usize>) + Sync)) {
-    let threads = (tch::get_num_threads().max(1) as usize).min(groups);
+    let threads = torch_threads().min(groups);
     on_team(threads, &|t, n| {
         let r = share(groups, t, n);
         if !r.is_empty() {
@@ -466,7 +466,7 @@ pub(crate) fn polyak(target: &mut Tensor, source: &Tensor, tau: f64) {
     let (t, src) = (unsafe { data_mut(target) }, rs.data());
     let len = t.len();
     let t = Pieces::new(t);
-    on_team(tch::get_num_threads().max(1) as usize, &|i, n| {
+    on_team(torch_threads(), &|i, n| {
         let r = share(len, i, n);
         // SAFETY: each thread writes its own share.
         polyak_k(unsafe { t.range(r.clone()) }, &src[r], tau as f32);

@@ -62,6 +62,7 @@ impl GroupLinear {
 
     /// The same through autograd's operators (the reference the tests check the written
     /// out backward against).
+    #[cfg(test)]
     fn forward_autograd(&self, x: &Tensor) -> Tensor {
         self.b.baddbmm(x, &self.w, 1.0, 1.0)
     }
@@ -97,12 +98,7 @@ impl GroupMlp {
         }
     }
 
-    /// The output `[G, B, out]` for `x [G, B, in]`, without a trace.
-    pub fn run(&self, x: &Tensor) -> Tensor {
-        self.run_traced(x).0
-    }
-
-    /// The output and what [`GroupMlp::backward`] needs.
+    /// The output `[G, B, out]` for `x [G, B, in]`, and what [`GroupMlp::backward`] needs.
     pub fn run_traced(&self, x: &Tensor) -> (Tensor, Trace) {
         let _guard = tch::no_grad_guard();
         let last = self.layers.len() - 1;
@@ -117,7 +113,8 @@ impl GroupMlp {
     }
 
     /// The same output through autograd (for the tests' reference).
-    pub fn run_autograd(&self, x: &Tensor) -> Tensor {
+    #[cfg(test)]
+    pub(crate) fn run_autograd(&self, x: &Tensor) -> Tensor {
         let last = self.layers.len() - 1;
         let mut h = x.shallow_clone();
         for (i, l) in self.layers.iter().enumerate() {

@@ -88,6 +88,11 @@ pub(crate) fn on_team(threads: usize, f: &(dyn Fn(usize, usize) + Sync)) {
     };
 }
 
+/// libtorch's thread count (`train.torch_threads`), the team size the kernels ask for.
+pub(crate) fn torch_threads() -> usize {
+    tch::get_num_threads().max(1) as usize
+}
+
 /// Thread `t` of `n`'s share of `0..items`: contiguous, in order, sizes differing by at
 /// most one.
 pub(crate) fn share(items: usize, t: usize, n: usize) -> Range<usize> {

@@ -452,6 +452,7 @@ fn del_figures(
         HistPanel {
             title,
             x_label: "max-to-max DEL increase Delta [pp]",
+            y_label: "fraction of steps",
             values: vals,
             bins: 30,
             vlines,

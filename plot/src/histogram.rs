@@ -11,6 +11,8 @@ pub struct HistPanel<'a> {
     pub title: &'a str,
     /// x label.
     pub x_label: &'a str,
+    /// y label (what one value is: "fraction of steps", "fraction of boxes").
+    pub y_label: &'a str,
     /// Values.
     pub values: Vec<f64>,
     /// Bins.
@@ -50,7 +52,7 @@ pub fn histogram_png(path: &Path, panels: &[HistPanel<'_>]) -> Result<(), PlotEr
             .map_err(draw_failed)?;
         c.configure_mesh()
             .x_desc(p.x_label)
-            .y_desc("fraction of steps")
+            .y_desc(p.y_label)
             .draw()
             .map_err(draw_failed)?;
         c.draw_series(counts.iter().enumerate().map(|(k, &cnt)| {

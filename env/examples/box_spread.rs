@@ -15,7 +15,11 @@
 //! (`yaw0:yaw1`, the last turbine at 0) with the study's static protocol
 //! (`static_yaw::evaluate_point`: 3000 s, analysis from 1000 s, mean rainflow Delta).
 //! Output, one row per box and setting:
-//! `box_seed,wd_obs_deg,ws_obs_ms,yaw0_deg,yaw1_deg,power_gain,delta_rainflow_pct`.
+//! `box_seed,wd_obs_deg,ws_obs_ms,yaw0_deg,yaw1_deg,power_gain,delta_rainflow_pct,`
+//! `within_10pp,within_20pp,within_30pp` (the last three: the fraction of the analysis
+//! region's control steps whose rainflow Delta is within 10, 20, 30 pp, as `trainer eval`
+//! reports a policy's). `--grid <static_yaw.csv>` takes the settings from a study's static
+//! grid instead of `--settings`.
 //!
 //! The figure, from that CSV (no simulation): one histogram per setting of Delta over the
 //! training pool's boxes (seeds below 1000), with the setting's limit and its value on the
@@ -31,7 +35,7 @@ use wakesteer_env::config::Config;
 use wakesteer_env::env::header_for;
 use wakesteer_env::episodes::pool_box;
 use wakesteer_env::eval::evaluation_env;
-use wakesteer_env::static_yaw::{evaluate_point, StaticSearch};
+use wakesteer_env::static_yaw::{evaluate_point_series, StaticSearch};
 use wakesteer_export::{Provenance, Source};
 use wakesteer_plot::{histogram_png, HistPanel};
 use wakesteer_sim::parallel::map_in_order;
@@ -68,6 +72,22 @@ fn parse_settings(s: &str) -> Result<Vec<Setting>, Failure> {
         .collect()
 }
 
+/// The settings of a `static_yaw.csv` (`yaw0_deg,yaw1_deg,...` after a header).
+fn read_grid(path: &Path) -> Result<Vec<Setting>, Failure> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    text.lines()
+        .skip(1)
+        .filter(|l| !l.trim().is_empty())
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').map(str::trim).collect();
+            if f.len() < 2 {
+                return Err(format!("{}: {l:?} is not yaw0,yaw1,...", path.display()).into());
+            }
+            Ok(([f[0].parse()?, f[1].parse()?], None))
+        })
+        .collect()
+}
+
 /// The figure from a CSV this example wrote.
 fn figure(csv: &Path, png: &Path, settings: &[Setting]) -> Result<(), Failure> {
     let text = std::fs::read_to_string(csv).map_err(|e| format!("{}: {e}", csv.display()))?;
@@ -77,8 +97,8 @@ fn figure(csv: &Path, png: &Path, settings: &[Setting]) -> Result<(), Failure> {
         .filter(|l| !l.trim().is_empty())
         .map(|l| {
             let f: Vec<&str> = l.split(',').collect();
-            if f.len() != 7 {
-                return Err(format!("{}: {l:?} has not 7 fields", csv.display()).into());
+            if f.len() < 7 {
+                return Err(format!("{}: {l:?} has fewer than 7 fields", csv.display()).into());
             }
             Ok((f[0].parse()?, [f[3].parse()?, f[4].parse()?], f[6].parse()?))
         })
@@ -135,6 +155,7 @@ fn main() -> Result<(), Failure> {
             "--config" => config = value()?.into(),
             "--settings" => settings = parse_settings(&value()?)?,
             "--boxes" => boxes = parse_boxes(&value()?)?,
+            "--grid" => settings = read_grid(Path::new(&value()?))?,
             "--threads" => threads = value()?.parse()?,
             "--from-csv" => from_csv = Some(value()?.into()),
             "--png" => png = Some(value()?.into()),
@@ -171,7 +192,10 @@ fn main() -> Result<(), Failure> {
         threads: 1,
     };
     let dt = cfg.env.control_interval_s;
-    println!("box_seed,wd_obs_deg,ws_obs_ms,yaw0_deg,yaw1_deg,power_gain,delta_rainflow_pct");
+    println!(
+        "box_seed,wd_obs_deg,ws_obs_ms,yaw0_deg,yaw1_deg,power_gain,delta_rainflow_pct,\
+         within_10pp,within_20pp,within_30pp"
+    );
     let rows = map_in_order(&boxes, threads, |&seed| -> Result<String, String> {
         let env = evaluation_env(&cfg, pool_box(&cfg, seed).map_err(|e| e.to_string())?)
             .map_err(|e| e.to_string())?;
@@ -193,10 +217,20 @@ fn main() -> Result<(), Failure> {
         let (wd, ws) = (unscale(2, wd / k as f64), unscale(0, ws / k as f64));
         let mut lines = String::new();
         for (yaw, _) in &settings {
-            let p = evaluate_point(&env, *yaw, dt, &search).map_err(|e| e.to_string())?;
+            let (p, series) =
+                evaluate_point_series(&env, *yaw, dt, &search).map_err(|e| e.to_string())?;
+            let within = |limit: f64| {
+                series.iter().filter(|d| **d <= limit).count() as f64 / series.len().max(1) as f64
+            };
             lines += &format!(
-                "{seed},{wd:.4},{ws:.4},{},{},{:.6},{:.4}\n",
-                p.yaw0_deg, p.yaw1_deg, p.power_gain, p.delta_rainflow_pct
+                "{seed},{wd:.4},{ws:.4},{},{},{:.6},{:.4},{:.4},{:.4},{:.4}\n",
+                p.yaw0_deg,
+                p.yaw1_deg,
+                p.power_gain,
+                p.delta_rainflow_pct,
+                within(10.0),
+                within(20.0),
+                within(30.0)
             );
         }
         eprintln!("box {seed} done");

@@ -46,6 +46,18 @@ pub fn evaluate_point(
     control_interval_s: f64,
     s: &StaticSearch,
 ) -> Result<StaticPoint> {
+    Ok(evaluate_point_series(env, yaw, control_interval_s, s)?.0)
+}
+
+/// [`evaluate_point`] and the rainflow Delta of every control step in the analysis region,
+/// pp, in time order (for the fraction of the region within a limit, as the policy
+/// evaluation reports it).
+pub fn evaluate_point_series(
+    env: &FarmEnv,
+    yaw: [f64; 2],
+    control_interval_s: f64,
+    s: &StaticSearch,
+) -> Result<(StaticPoint, Vec<f64>)> {
     let mut env = env.clone();
     let n = env.agents_farm().turbines().len();
     let mut setpoints = vec![0.0; n];
@@ -54,7 +66,8 @@ pub fn evaluate_point(
         setpoints[1] = yaw[1];
     }
     let steps = (s.duration_s / control_interval_s).round() as usize;
-    let (mut pa, mut pb, mut delta, mut k_an) = (0.0, 0.0, 0.0, 0usize);
+    let (mut pa, mut pb, mut delta) = (0.0, 0.0, 0.0);
+    let mut series = Vec::new();
     for k in 0..steps {
         let r = env
             .step_setpoints(&setpoints)
@@ -66,20 +79,22 @@ pub fn evaluate_point(
         if t >= s.analysis_from_s {
             pa += r.power_agent_kw;
             pb += r.power_baseline_kw;
-            delta += r
+            let d = r
                 .rainflow
                 .as_ref()
                 .ok_or_else(|| Error::Config("the static-yaw search needs the load model".into()))?
                 .delta_pct;
-            k_an += 1;
+            delta += d;
+            series.push(d);
         }
     }
-    Ok(StaticPoint {
+    let point = StaticPoint {
         yaw0_deg: yaw[0],
         yaw1_deg: yaw[1],
         power_gain: if pb > 0.0 { pa / pb - 1.0 } else { 0.0 },
-        delta_rainflow_pct: delta / k_an.max(1) as f64,
-    })
+        delta_rainflow_pct: delta / series.len().max(1) as f64,
+    };
+    Ok((point, series))
 }
 
 fn grid(lo: f64, hi: f64, step: f64) -> Vec<f64> {

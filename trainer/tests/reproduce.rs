@@ -133,6 +133,50 @@ fn study_runs_skips_resumes_and_reports() {
         assert!((x.on_eval.power_gain - y.on_eval.power_gain).abs() < 1e-6);
         assert!((x.on_training.delta_rainflow_pct - y.on_training.delta_rainflow_pct).abs() < 1e-4);
     }
+    // The grid under the within-95 % criterion: the best candidate that meets it, every
+    // better one (higher gain, mean Delta within) simulated again here misses it.
+    let found = reproduce::attainable_static(&a, &pts, 2, true).unwrap();
+    assert_eq!(found.len(), 1, "20 pp only");
+    let hit = found[0];
+    assert!(hit.within >= reproduce::attainable::WITHIN_MIN);
+    assert!(hit.point.delta_rainflow_pct <= 20.0);
+    let candidates = reproduce::attainable::candidates(&pts, 20.0);
+    assert_eq!(candidates[hit.tried - 1], hit.point);
+    {
+        let s = Study::load(&a).unwrap();
+        let cfg = s.base().unwrap();
+        let env = wakesteer_trainer::eval::evaluation_env(
+            &cfg,
+            wakesteer_trainer::train::pool_box(&cfg, s.eval_box_seed).unwrap(),
+        )
+        .unwrap();
+        for c in &candidates[..hit.tried - 1] {
+            let (_, series) = wakesteer_trainer::static_yaw::evaluate_point_series(
+                &env,
+                [c.yaw0_deg, c.yaw1_deg],
+                cfg.env.control_interval_s,
+                &s.static_search(1),
+            )
+            .unwrap();
+            let w = reproduce::attainable::within_fraction(&series, 20.0);
+            assert!(
+                w < reproduce::attainable::WITHIN_MIN,
+                "{c:?} is within over {w}"
+            );
+        }
+    }
+    // Read back from static_attainable.csv (six decimals), no search.
+    let back = reproduce::attainable_static(&a, &pts, 2, false).unwrap();
+    assert_eq!(back.len(), 1);
+    assert_eq!(
+        (
+            back[0].point.yaw0_deg,
+            back[0].point.yaw1_deg,
+            back[0].tried
+        ),
+        (hit.point.yaw0_deg, hit.point.yaw1_deg, hit.tried)
+    );
+    assert!((back[0].point.power_gain - hit.point.power_gain).abs() < 1e-6);
     // The representatives on the further unseen boxes: none before they are evaluated, then
     // two per Delta_max, into the representatives' run folders; once only.
     let before = write_report(&a, &pts).unwrap();
@@ -204,6 +248,10 @@ fn study_runs_skips_resumes_and_reports() {
         );
     }
     assert!(text.contains("Deployable reference"), "{text}");
+    assert!(
+        text.contains("under the learned policies' criterion"),
+        "{text}"
+    );
     assert!(
         text.contains("| 20 | 2 |") && text.contains("| none | 2 |"),
         "{text}"

@@ -6,7 +6,8 @@
 //! Layout of `<out>`: `study.toml` (the plan: base config text, Delta_max values, seeds,
 //! scale, evaluation protocol), `runs/<name>/` (a `trainer train` folder plus `trained.toml`
 //! and `eval-box<seed>/`), `static_yaw.csv`, `static_training_boxes.csv` and
-//! `static_deployed.csv` (the deployable reference), `report.md`, `runs.csv`, `figures/`, and
+//! `static_deployed.csv` (the deployable reference), `static_attainable.csv` (the static
+//! reference under the within-95 % criterion), `report.md`, `runs.csv`, `figures/`, and
 //! `policies/<delta>.bin` (the representative blobs).
 //!
 //! Each run is one child process (`trainer reproduce --out <out> --task <name>`): libtorch's
@@ -17,13 +18,15 @@
 //!
 //! The parts, by job: [`plan`] (the study's plan and run configs), [`orchestrate`] (tasks,
 //! child processes, the lock, the static-yaw reference), [`deployable`] (the static
-//! setting chosen on training boxes, run on the evaluation box), [`results`] (the report as a value,
+//! setting chosen on training boxes, run on the evaluation box), [`attainable`] (the best
+//! static setting within the limit over 95 % of the evaluation box's region), [`results`] (the report as a value,
 //! read from the run folders), [`render`] (the report's Markdown and `runs.csv`),
 //! [`figures`] (its PNGs), [`findings`] (the paper's findings checked), [`other_boxes`] (the representatives on
 //! further unseen boxes), [`deployment_band`] (the representatives with wider yaw dead bands), [`ablation`] (one row per run folder, `--ablation`) and
 //! [`slurm`] (the job-array script).
 
 pub mod ablation;
+pub mod attainable;
 pub mod deployable;
 pub mod deployment_band;
 pub mod figures;
@@ -37,6 +40,7 @@ pub mod slurm;
 
 pub use crate::eval::{TurbineActivity, YawActivity, YawSummary};
 pub use ablation::{ablation_rows, write_ablation, AblationRow};
+pub use attainable::{attainable_static, Attainable};
 pub use deployable::{deployable_static, Deployed};
 pub use deployment_band::{evaluate_bands, parse_bands, DEFAULT_BANDS_DEG};
 pub use orchestrate::{

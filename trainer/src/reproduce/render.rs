@@ -281,8 +281,54 @@ fn results_table(rep: &Report, md: &mut String) -> Result<()> {
         }
     }
     md.push('\n');
+    attainable_section(rep, md);
     deployable_section(rep, md);
     Ok(())
+}
+
+/// The static reference under the evaluation's within-the-limit criterion
+/// (`attainable.rs`), when the study has computed it, and the learned representative
+/// against it.
+fn attainable_section(rep: &Report, md: &mut String) {
+    let found = super::attainable::read_attainable(&rep.out.join("static_attainable.csv"));
+    if found.is_empty() {
+        return;
+    }
+    let _ = writeln!(
+        md,
+        "**The same grid under the learned policies' criterion**: the best setting whose \
+         rainflow Delta stays within the limit over at least {:.0} % of the analysis region \
+         (the upper reference bounds only the mean, so its settings spend much of the region \
+         above the limit; `static_attainable.csv`, `attainable.rs`). Like the upper \
+         reference it is chosen on the evaluation box itself.\n\n\
+         | constraint | yaw WT0 / WT1 | power gain | Delta rainflow (mean) | within | settings simulated | of the upper reference | learned representative / this |\n\
+         |---|---|---|---|---|---|---|---|",
+        100.0 * super::attainable::WITHIN_MIN
+    );
+    for a in &found {
+        let learned = rep
+            .groups
+            .iter()
+            .find(|g| g.limit == Some(a.limit))
+            .map(|g| rep.rep(g).eval.power_gain)
+            .filter(|_| a.point.power_gain > 0.0)
+            .map_or("-".into(), |gain| {
+                format!("{:.0} %", 100.0 * gain / a.point.power_gain)
+            });
+        let _ = writeln!(
+            md,
+            "| Delta <= {} pp | {:+.0} / {:+.0} deg | {:+.2} % | {:+.1} pp | {:.0} % | {} | {} | {learned} |",
+            a.limit,
+            a.point.yaw0_deg,
+            a.point.yaw1_deg,
+            100.0 * a.point.power_gain,
+            a.point.delta_rainflow_pct,
+            100.0 * a.within,
+            a.tried,
+            of_static(a.point.power_gain, &rep.static_pts, Some(a.limit)),
+        );
+    }
+    md.push('\n');
 }
 
 /// The deployable static reference (`deployable.rs`), when the study has computed it: the

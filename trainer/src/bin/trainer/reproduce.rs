@@ -128,6 +128,7 @@ impl ReproduceArgs {
         }
         let pts = reproduce::static_reference(&out, threads, !report_only || with_static)?;
         reproduce::deployable_static(&out, threads, !report_only || with_static)?;
+        reproduce::attainable_static(&out, &pts, threads, !report_only || with_static)?;
         // The representatives on further unseen boxes (cached in their run folders).
         reproduce::evaluate_representatives(&out, !report_only || with_static)?;
         let bands = reproduce::parse_bands(&deployment_bands)?;

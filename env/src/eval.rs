@@ -25,7 +25,9 @@ use wakesteer_sim::loads::surrogate::DelSurrogate;
 use wakesteer_sim::{FarmModels, TurbulenceBox};
 
 pub mod activity;
+pub mod many_boxes;
 pub use activity::{yaw_activity, TurbineActivity, YawActivity, YawSummary};
+pub use many_boxes::boxes_markdown;
 
 /// One estimator's DEL figures over the analysis region.
 #[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]

@@ -210,6 +210,45 @@ fn study_runs_skips_resumes_and_reports() {
             "{text}"
         );
     }
+    // `trainer eval --box-seeds` evaluates each box as the study did (same summary), and
+    // tabulates them.
+    {
+        let r = &evaluated[0];
+        let before = std::fs::read_to_string(r.join("eval-box1001/summary.toml")).unwrap();
+        let out = std::process::Command::new(exe)
+            .args(["eval", "--run"])
+            .arg(r)
+            .args([
+                "--box-seeds",
+                "1001-1002",
+                "--duration",
+                "300",
+                "--analysis-from",
+                "100",
+            ])
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let after = std::fs::read_to_string(r.join("eval-box1001/summary.toml")).unwrap();
+        assert_eq!(before, after, "the same evaluation as the study's");
+        let table = std::fs::read_to_string(r.join("eval-boxes.md")).unwrap();
+        assert!(
+            table.contains("| 1001 |") && table.contains("| 1002 |"),
+            "{table}"
+        );
+        assert!(table.contains("over the 2 boxes"), "{table}");
+        let bad = std::process::Command::new(exe)
+            .args(["eval", "--run"])
+            .arg(r)
+            .args(["--box-seeds", &format!("1001,{}", cfg.env.box_seed)])
+            .output()
+            .unwrap();
+        assert!(!bad.status.success(), "a training box is refused");
+    }
     assert!(!text.contains("Not evaluated yet"), "{text}");
     // The commissioning dead band: no section before a band is evaluated; then each
     // representative re-exported with the band (the same actors, the header's band) and

@@ -48,7 +48,7 @@ pub use orchestrate::{
     Trained,
 };
 pub use other_boxes::evaluate_representatives;
-pub use plan::{delta_label, parse_delta_max_list, parse_seeds, RunSpec, Study};
+pub use plan::{delta_label, parse_delta_max_list, parse_seed_list, parse_seeds, RunSpec, Study};
 pub use render::write_report;
 pub use results::{gather, representative, LambdaTrace, Report, RunResult};
 pub use slurm::slurm_script;

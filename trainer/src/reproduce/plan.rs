@@ -52,11 +52,16 @@ pub fn delta_label(d: &DeltaMax) -> String {
 
 /// Parse "1-6", "1,3,5" or "1-3,7" into seeds.
 pub fn parse_seeds(s: &str) -> Result<Vec<u64>> {
+    parse_seed_list("--seeds", s)
+}
+
+/// [`parse_seeds`] for the command-line flag `flag` (named in the error).
+pub fn parse_seed_list(flag: &str, s: &str) -> Result<Vec<u64>> {
     let mut out = Vec::new();
     for part in s.split(',').map(str::trim).filter(|p| !p.is_empty()) {
         let bad = || {
             Error::Usage(format!(
-                "--seeds: '{part}' is not a seed or a range like 1-6"
+                "{flag}: '{part}' is not a seed or a range like 1-6"
             ))
         };
         match part.split_once('-') {
@@ -74,7 +79,7 @@ pub fn parse_seeds(s: &str) -> Result<Vec<u64>> {
         }
     }
     if out.is_empty() {
-        return Err(Error::Usage("--seeds: no seed given".into()));
+        return Err(Error::Usage(format!("{flag}: no seed given")));
     }
     Ok(out)
 }

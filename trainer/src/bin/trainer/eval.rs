@@ -2,7 +2,7 @@
 //! box (a generated pool seed or a box file).
 
 use crate::resolve_run;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use wakesteer_trainer::config::Config;
 use wakesteer_trainer::{eval, train};
 
@@ -18,6 +18,11 @@ pub struct EvalArgs {
     /// Seed of a generated evaluation box (default 1000: outside the training pool).
     #[arg(long, default_value_t = 1000)]
     box_seed: u64,
+    /// Several generated boxes, e.g. `1000-1002,2000-2003`: each evaluated as with
+    /// `--box-seed`, then one table of them (`<run>/eval-boxes.md`): how often the policy
+    /// keeps its limit and the yaw caps, not only on one box.
+    #[arg(long, conflicts_with_all = ["box_file", "box_seed"])]
+    box_seeds: Option<String>,
     /// Simulated time, s.
     #[arg(long, default_value_t = 3000.0)]
     duration: f64,
@@ -36,12 +41,17 @@ impl EvalArgs {
             run,
             box_file,
             box_seed,
+            box_seeds,
             duration,
             analysis_from,
             policy,
         } = self;
         let run = resolve_run(run)?;
         let (cfg, _) = Config::load(&run.join("config.toml"))?;
+        if let Some(list) = box_seeds {
+            let seeds = wakesteer_trainer::reproduce::parse_seed_list("--box-seeds", &list)?;
+            return several_boxes(&run, &cfg, &seeds, duration, analysis_from, policy);
+        }
         let mut dir = eval::eval_dir_name(box_file.as_deref(), box_seed);
         if let Some(p) = &policy {
             let stem = p
@@ -73,4 +83,58 @@ impl EvalArgs {
         );
         Ok(())
     }
+}
+
+/// `--box-seeds`: each box as `--box-seed` evaluates it (same folders), then the table.
+fn several_boxes(
+    run: &Path,
+    cfg: &Config,
+    seeds: &[u64],
+    duration: f64,
+    analysis_from: f64,
+    policy: Option<PathBuf>,
+) -> anyhow::Result<()> {
+    let stem = policy.as_ref().map(|p| {
+        eval::dir_safe(
+            &p.file_stem()
+                .map_or("policy".into(), |s| s.to_string_lossy()),
+        )
+    });
+    let blob = policy.unwrap_or_else(|| run.join("policy.bin"));
+    for &seed in seeds {
+        eval::check_unseen_box(cfg, seed)?;
+    }
+    let mut rows = Vec::with_capacity(seeds.len());
+    for &seed in seeds {
+        let mut dir = eval::eval_dir_name(None, seed);
+        if let Some(s) = &stem {
+            dir = format!("{dir}-{s}");
+        }
+        let out = run.join(dir);
+        let turb = train::pool_box(cfg, seed)?;
+        let s = eval::evaluate(cfg, &blob, turb, duration, analysis_from, &out)?;
+        std::fs::write(
+            out.join("summary.md"),
+            s.markdown(run, Some(seed), duration, analysis_from, cfg),
+        )?;
+        eprintln!("box {seed}: {:+.2} %", 100.0 * s.power_gain);
+        rows.push((seed, s));
+    }
+    let table = format!(
+        "# {} on {} unseen boxes\n\n{} s each from the developed flow, analysis from {} s; \
+         per box in `eval-box<seed>/`.\n\n{}",
+        blob.display(),
+        seeds.len(),
+        duration,
+        analysis_from,
+        eval::boxes_markdown(&rows, cfg.env.delta_max.pct())
+    );
+    let name = match &stem {
+        Some(s) => format!("eval-boxes-{s}.md"),
+        None => "eval-boxes.md".into(),
+    };
+    std::fs::write(run.join(&name), &table)?;
+    print!("{table}");
+    println!("\nwrote {}", run.join(name).display());
+    Ok(())
 }

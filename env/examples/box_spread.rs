@@ -34,7 +34,7 @@ use std::path::{Path, PathBuf};
 use wakesteer_env::config::Config;
 use wakesteer_env::env::header_for;
 use wakesteer_env::episodes::pool_box;
-use wakesteer_env::eval::evaluation_env;
+use wakesteer_env::eval::{evaluation_env, within_fraction};
 use wakesteer_env::static_yaw::{evaluate_point_series, StaticSearch};
 use wakesteer_export::{Provenance, Source};
 use wakesteer_plot::{histogram_png, HistPanel};
@@ -219,9 +219,7 @@ fn main() -> Result<(), Failure> {
         for (yaw, _) in &settings {
             let (p, series) =
                 evaluate_point_series(&env, *yaw, dt, &search).map_err(|e| e.to_string())?;
-            let within = |limit: f64| {
-                series.iter().filter(|d| **d <= limit).count() as f64 / series.len().max(1) as f64
-            };
+            let within = |limit: f64| within_fraction(&series, Some(limit));
             lines += &format!(
                 "{seed},{wd:.4},{ws:.4},{},{},{:.6},{:.4},{:.4},{:.4},{:.4}\n",
                 p.yaw0_deg,

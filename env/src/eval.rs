@@ -27,7 +27,7 @@ use wakesteer_sim::{FarmModels, TurbulenceBox};
 pub mod activity;
 pub mod many_boxes;
 pub use activity::{yaw_activity, TurbineActivity, YawActivity, YawSummary};
-pub use many_boxes::boxes_markdown;
+pub use many_boxes::{boxes_markdown, WITHIN_MIN};
 
 /// One estimator's DEL figures over the analysis region.
 #[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
@@ -135,12 +135,19 @@ fn summarise(steps: &[&DelPair], delta_max: Option<f64>) -> EstimatorSummary {
         delta_pct_mean: deltas.iter().sum::<f64>() / kf,
         delta_p5: percentile(&deltas, 0.05),
         delta_p95: percentile(&deltas, 0.95),
-        within_limit: deltas
-            .iter()
-            .filter(|&&d| delta_max.is_none_or(|m| d <= m))
-            .count() as f64
-            / kf,
+        within_limit: within_fraction(&deltas, delta_max),
     }
+}
+
+/// The fraction of the steps whose Delta (`deltas`, pp) is within `delta_max` (all of them
+/// when unconstrained; 0 for no steps): how a policy, and the static reference under the
+/// same criterion, are scored.
+pub fn within_fraction(deltas: &[f64], delta_max: Option<f64>) -> f64 {
+    deltas
+        .iter()
+        .filter(|&&d| delta_max.is_none_or(|m| d <= m))
+        .count() as f64
+        / deltas.len().max(1) as f64
 }
 
 /// Refuse an evaluation box that the run trained on: seeds `box_seed .. box_seed +
@@ -550,6 +557,13 @@ impl EvalSummary {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn within_fraction_counts_steps_at_or_below_the_limit() {
+        assert_eq!(within_fraction(&[1.0, 20.0, 20.5, 30.0], Some(20.0)), 0.5);
+        assert_eq!(within_fraction(&[], Some(20.0)), 0.0);
+        assert_eq!(within_fraction(&[1.0, 50.0], None), 1.0);
+    }
 
     #[test]
     fn the_eval_folder_is_named_after_the_box() {

@@ -158,7 +158,7 @@ fn study_runs_skips_resumes_and_reports() {
                 &s.static_search(1),
             )
             .unwrap();
-            let w = reproduce::attainable::within_fraction(&series, 20.0);
+            let w = wakesteer_trainer::eval::within_fraction(&series, Some(20.0));
             assert!(
                 w < reproduce::attainable::WITHIN_MIN,
                 "{c:?} is within over {w}"

@@ -7,7 +7,8 @@ use super::EvalSummary;
 use std::fmt::Write as _;
 
 /// The fraction of the analysis region a policy must keep within Delta_max on a box to
-/// count as within there (the studies' criterion).
+/// count as within there (the studies' criterion, issue 18; the static reference of
+/// `trainer reproduce`'s `attainable.rs` is held to it too).
 pub const WITHIN_MIN: f64 = 0.95;
 
 /// Markdown: one row per box (power gain, rainflow Delta, the fraction of the region within

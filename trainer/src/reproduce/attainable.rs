@@ -22,9 +22,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 use wakesteer_sim::parallel::map_in_order;
 
-/// The fraction of the analysis region a setting must keep within the limit (the studies'
-/// target for a learned policy, issue 18).
-pub const WITHIN_MIN: f64 = 0.95;
+pub use crate::eval::WITHIN_MIN;
 
 const HEADER: &str =
     "delta_max,yaw0_deg,yaw1_deg,power_gain,delta_rainflow_pct,within_rainflow,settings_tried";
@@ -40,11 +38,6 @@ pub struct Attainable {
     pub within: f64,
     /// Settings simulated to find it (the better ones missed the criterion).
     pub tried: usize,
-}
-
-/// The fraction of `series` (per-step Delta, pp) that is `<= limit`.
-pub fn within_fraction(series: &[f64], limit: f64) -> f64 {
-    series.iter().filter(|d| **d <= limit).count() as f64 / series.len().max(1) as f64
 }
 
 /// The grid's settings worth trying under `limit`, best gain first (ties in grid order).
@@ -108,7 +101,7 @@ pub fn attainable_static(
                 cfg.env.control_interval_s,
                 &s,
             )
-            .map(|(_, series)| within_fraction(&series, limit))
+            .map(|(_, series)| eval::within_fraction(&series, Some(limit)))
         })?;
         if let Some((point, within, tried)) = hit {
             found.push(Attainable {
@@ -210,12 +203,6 @@ mod tests {
         }
         let none = first_within(&c[..2], 2, within).unwrap();
         assert!(none.is_none());
-    }
-
-    #[test]
-    fn within_fraction_counts_steps_at_or_below_the_limit() {
-        assert_eq!(within_fraction(&[1.0, 20.0, 20.5, 30.0], 20.0), 0.5);
-        assert_eq!(within_fraction(&[], 20.0), 0.0);
     }
 
     #[test]

@@ -286,6 +286,19 @@ fn results_table(rep: &Report, md: &mut String) -> Result<()> {
     Ok(())
 }
 
+/// The representative of `limit`'s gain as a percentage of a reference's `gain` ("-" when
+/// the study has no such Delta_max or the reference gains nothing).
+fn representative_over(rep: &Report, limit: Option<f64>, gain: f64) -> String {
+    rep.groups
+        .iter()
+        .find(|g| g.limit == limit)
+        .map(|g| rep.rep(g).eval.power_gain)
+        .filter(|_| gain > 0.0)
+        .map_or("-".into(), |learned| {
+            format!("{:.0} %", 100.0 * learned / gain)
+        })
+}
+
 /// The static reference under the evaluation's within-the-limit criterion
 /// (`attainable.rs`), when the study has computed it, and the learned representative
 /// against it.
@@ -306,15 +319,7 @@ fn attainable_section(rep: &Report, md: &mut String) {
         100.0 * super::attainable::WITHIN_MIN
     );
     for a in &found {
-        let learned = rep
-            .groups
-            .iter()
-            .find(|g| g.limit == Some(a.limit))
-            .map(|g| rep.rep(g).eval.power_gain)
-            .filter(|_| a.point.power_gain > 0.0)
-            .map_or("-".into(), |gain| {
-                format!("{:.0} %", 100.0 * gain / a.point.power_gain)
-            });
+        let learned = representative_over(rep, Some(a.limit), a.point.power_gain);
         let _ = writeln!(
             md,
             "| Delta <= {} pp | {:+.0} / {:+.0} deg | {:+.2} % | {:+.1} pp | {:.0} % | {} | {} | {learned} |",
@@ -360,15 +365,7 @@ fn deployable_section(rep: &Report, md: &mut String) {
                 "**no**".to_string()
             }
         });
-        let learned = rep
-            .groups
-            .iter()
-            .find(|g| g.limit == d.limit)
-            .map(|g| rep.rep(g).eval.power_gain)
-            .filter(|_| e.power_gain > 0.0)
-            .map_or("-".into(), |gain| {
-                format!("{:.0} %", 100.0 * gain / e.power_gain)
-            });
+        let learned = representative_over(rep, d.limit, e.power_gain);
         let _ = writeln!(
             md,
             "| {} | {:+.0} / {:+.0} deg | {:+.2} % / {:+.1} pp | {:+.2} % / {:+.1} pp | {within} | {} | {learned} |",

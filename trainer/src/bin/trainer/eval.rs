@@ -48,29 +48,20 @@ impl EvalArgs {
         } = self;
         let run = resolve_run(run)?;
         let (cfg, _) = Config::load(&run.join("config.toml"))?;
+        let blob = Blob::new(&run, &cfg, policy);
         if let Some(list) = box_seeds {
             let seeds = wakesteer_trainer::reproduce::parse_seed_list("--box-seeds", &list)?;
-            return several_boxes(&run, &cfg, &seeds, duration, analysis_from, policy);
+            return several_boxes(&blob, &seeds, duration, analysis_from);
         }
-        let mut dir = eval::eval_dir_name(box_file.as_deref(), box_seed);
-        if let Some(p) = &policy {
-            let stem = p
-                .file_stem()
-                .map_or("policy".into(), |s| s.to_string_lossy());
-            dir = format!("{dir}-{}", eval::dir_safe(&stem));
-        }
-        let out = run.join(dir);
-        let blob = policy.unwrap_or_else(|| run.join("policy.bin"));
-        let (turb, seed_used) = match box_file {
-            Some(p) => (wakesteer_sim::TurbulenceBox::open(&p, true)?.shared(), None),
+        let (turb, seed_used) = match &box_file {
+            Some(p) => (wakesteer_sim::TurbulenceBox::open(p, true)?.shared(), None),
             None => {
                 eval::check_unseen_box(&cfg, box_seed)?;
                 (train::pool_box(&cfg, box_seed)?, Some(box_seed))
             }
         };
-        let s = eval::evaluate(&cfg, &blob, turb, duration, analysis_from, &out)?;
-        let table = s.markdown(&run, seed_used, duration, analysis_from, &cfg);
-        std::fs::write(out.join("summary.md"), &table)?;
+        let dir = eval::eval_dir_name(box_file.as_deref(), box_seed);
+        let (out, _, table) = blob.evaluate(&dir, turb, seed_used, duration, analysis_from)?;
         print!("{table}");
         println!(
             "\nwrote {}, {}, {}, {}, {} and {}",
@@ -85,56 +76,88 @@ impl EvalArgs {
     }
 }
 
+/// The blob to evaluate: the run's `policy.bin`, or `--policy`'s, whose file stem then
+/// names the result folders (`<dir>-<stem>`).
+struct Blob<'a> {
+    run: &'a Path,
+    cfg: &'a Config,
+    path: PathBuf,
+    stem: Option<String>,
+}
+
+impl<'a> Blob<'a> {
+    fn new(run: &'a Path, cfg: &'a Config, policy: Option<PathBuf>) -> Self {
+        let stem = policy.as_ref().map(|p| {
+            eval::dir_safe(
+                &p.file_stem()
+                    .map_or("policy".into(), |s| s.to_string_lossy()),
+            )
+        });
+        let path = policy.unwrap_or_else(|| run.join("policy.bin"));
+        Blob {
+            run,
+            cfg,
+            path,
+            stem,
+        }
+    }
+
+    /// `name` with the blob's stem appended when it is not the run's own.
+    fn named(&self, name: &str) -> String {
+        match &self.stem {
+            Some(s) => format!("{name}-{s}"),
+            None => name.to_string(),
+        }
+    }
+
+    /// Evaluate on `turb` into `<run>/<dir>[-<stem>]/` (summaries, time series, figures and
+    /// `summary.md`): that folder, the summary and its Markdown.
+    fn evaluate(
+        &self,
+        dir: &str,
+        turb: std::sync::Arc<wakesteer_sim::TurbulenceBox>,
+        seed_used: Option<u64>,
+        duration: f64,
+        analysis_from: f64,
+    ) -> anyhow::Result<(PathBuf, eval::EvalSummary, String)> {
+        let out = self.run.join(self.named(dir));
+        let s = eval::evaluate(self.cfg, &self.path, turb, duration, analysis_from, &out)?;
+        let table = s.markdown(self.run, seed_used, duration, analysis_from, self.cfg);
+        std::fs::write(out.join("summary.md"), &table)?;
+        Ok((out, s, table))
+    }
+}
+
 /// `--box-seeds`: each box as `--box-seed` evaluates it (same folders), then the table.
 fn several_boxes(
-    run: &Path,
-    cfg: &Config,
+    blob: &Blob<'_>,
     seeds: &[u64],
     duration: f64,
     analysis_from: f64,
-    policy: Option<PathBuf>,
 ) -> anyhow::Result<()> {
-    let stem = policy.as_ref().map(|p| {
-        eval::dir_safe(
-            &p.file_stem()
-                .map_or("policy".into(), |s| s.to_string_lossy()),
-        )
-    });
-    let blob = policy.unwrap_or_else(|| run.join("policy.bin"));
     for &seed in seeds {
-        eval::check_unseen_box(cfg, seed)?;
+        eval::check_unseen_box(blob.cfg, seed)?;
     }
     let mut rows = Vec::with_capacity(seeds.len());
     for &seed in seeds {
-        let mut dir = eval::eval_dir_name(None, seed);
-        if let Some(s) = &stem {
-            dir = format!("{dir}-{s}");
-        }
-        let out = run.join(dir);
-        let turb = train::pool_box(cfg, seed)?;
-        let s = eval::evaluate(cfg, &blob, turb, duration, analysis_from, &out)?;
-        std::fs::write(
-            out.join("summary.md"),
-            s.markdown(run, Some(seed), duration, analysis_from, cfg),
-        )?;
+        let turb = train::pool_box(blob.cfg, seed)?;
+        let dir = eval::eval_dir_name(None, seed);
+        let (_, s, _) = blob.evaluate(&dir, turb, Some(seed), duration, analysis_from)?;
         eprintln!("box {seed}: {:+.2} %", 100.0 * s.power_gain);
         rows.push((seed, s));
     }
     let table = format!(
         "# {} on {} unseen boxes\n\n{} s each from the developed flow, analysis from {} s; \
          per box in `eval-box<seed>/`.\n\n{}",
-        blob.display(),
+        blob.path.display(),
         seeds.len(),
         duration,
         analysis_from,
-        eval::boxes_markdown(&rows, cfg.env.delta_max.pct())
+        eval::boxes_markdown(&rows, blob.cfg.env.delta_max.pct())
     );
-    let name = match &stem {
-        Some(s) => format!("eval-boxes-{s}.md"),
-        None => "eval-boxes.md".into(),
-    };
-    std::fs::write(run.join(&name), &table)?;
+    let path = blob.run.join(format!("{}.md", blob.named("eval-boxes")));
+    std::fs::write(&path, &table)?;
     print!("{table}");
-    println!("\nwrote {}", run.join(name).display());
+    println!("\nwrote {}", path.display());
     Ok(())
 }

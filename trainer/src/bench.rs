@@ -9,7 +9,9 @@
 use crate::config::{Config, DelEstimator};
 use crate::env::{farm_config, FarmEnv};
 use crate::error::{Error, Result};
-use crate::gemm_rate::{gemm_gflops, pytorch_baseline, sac_update_flops, PytorchTiming};
+use crate::gemm_rate::{
+    gemm_gflops, pytorch_baseline, rust_gemm_gflops, sac_update_flops, PytorchTiming,
+};
 use crate::train::{self, PhaseSecs};
 use rand::{Rng, SeedableRng};
 use std::fmt;
@@ -242,8 +244,13 @@ pub struct UpdateCost {
     pub flops_per_agent: u64,
     /// Agents.
     pub agents: usize,
-    /// The 256^3 GEMM rate with the same threads, measured in the same run, GFLOP/s.
+    /// The 256^3 GEMM rate of MKL (through libtorch) with the same threads, measured in the
+    /// same run, GFLOP/s.
     pub gemm_gflops: f64,
+    /// The same for the Rust products (`fma_gemm.rs`), GFLOP/s.
+    pub rust_gemm_gflops: f64,
+    /// Whether the update ran its wide products in Rust (the default) or through MKL.
+    pub rust_products: bool,
 }
 
 impl UpdateCost {
@@ -255,9 +262,17 @@ impl UpdateCost {
     pub fn gflops(&self) -> f64 {
         self.flops_per_agent as f64 * self.agents as f64 / self.secs / 1e9
     }
-    /// Achieved rate over the GEMM rate.
+    /// The GEMM rate of the products this update ran with, GFLOP/s.
+    pub fn own_gemm_gflops(&self) -> f64 {
+        if self.rust_products {
+            self.rust_gemm_gflops
+        } else {
+            self.gemm_gflops
+        }
+    }
+    /// Achieved rate over the GEMM rate of the products it ran with.
     pub fn efficiency(&self) -> f64 {
-        self.gflops() / self.gemm_gflops
+        self.gflops() / self.own_gemm_gflops()
     }
 }
 
@@ -276,6 +291,9 @@ pub struct BenchReport {
     /// the agents update, or not), measured right after.
     pub training_other_loop: Throughput,
     /// Updates: (1 thread, configured threads) x (reward critics, with cost critics).
+    /// Training throughput with the other products (MKL's when the Rust ones are the
+    /// default, `WAKESTEER_PRODUCTS`).
+    pub training_other_products: Throughput,
     pub updates: Vec<UpdateCost>,
     /// The PyTorch baseline at 1 thread and at the configured threads, or why not.
     pub pytorch: std::result::Result<Vec<PytorchTiming>, String>,
@@ -304,6 +322,12 @@ pub fn run(opts: &BenchOptions) -> Result<BenchReport> {
     let mut other = cfg.clone();
     other.train.overlap_updates = !cfg.train.overlap_updates;
     let training_other_loop = training_throughput(&other, opts.steps)?;
+    // The same loop with MKL's products, what the Rust products replaced.
+    let rust_default = crate::group_mlp::rust_products();
+    crate::group_mlp::set_rust_products(!rust_default);
+    let training_other_products = training_throughput(&cfg, opts.steps);
+    crate::group_mlp::set_rust_products(rust_default);
+    let training_other_products = training_other_products?;
     let agents = cfg.env.n_turbines;
     let threads = cfg.train.torch_threads.max(1) as usize;
     let mut thread_counts = vec![1];
@@ -313,8 +337,13 @@ pub fn run(opts: &BenchOptions) -> Result<BenchReport> {
     let mut updates = Vec::new();
     for &t in &thread_counts {
         let gemm = gemm_gflops(256, t, 1.0);
-        for critics in [2usize, 4] {
-            let secs = update_secs(&cfg, critics == 4, t as i32, 20, 5)?;
+        let rust_gemm = rust_gemm_gflops(256, t, 1.0);
+        // The Rust products with 2 and 4 critics, then MKL's with 2 (what they replaced).
+        for (critics, rust) in [(2usize, true), (4, true), (2, false)] {
+            crate::group_mlp::set_rust_products(rust);
+            let secs = update_secs(&cfg, critics == 4, t as i32, 20, 5);
+            crate::group_mlp::set_rust_products(rust_default);
+            let secs = secs?;
             let f = sac_update_flops(
                 wakesteer_export::runtime::OBS_DIM as i64,
                 cfg.sac.hidden,
@@ -329,6 +358,8 @@ pub fn run(opts: &BenchOptions) -> Result<BenchReport> {
                 flops_per_agent: f.total(false),
                 agents,
                 gemm_gflops: gemm,
+                rust_gemm_gflops: rust_gemm,
+                rust_products: rust,
             });
         }
     }
@@ -361,6 +392,7 @@ pub fn run(opts: &BenchOptions) -> Result<BenchReport> {
         mkl_cbwr: std::env::var("MKL_CBWR").unwrap_or_else(|_| "(unset: native)".into()),
         training,
         training_other_loop,
+        training_other_products,
         updates,
         pytorch,
         native,
@@ -448,28 +480,65 @@ impl fmt::Display for BenchReport {
             full / o.steps_per_s / 60.0,
             100.0 * o.phase.stepping / o.wall_s.max(1e-9)
         )?;
+        let op = &self.training_other_products;
+        writeln!(
+            f,
+            "  with {} products instead: {:.1} environment steps/s ({:.2}x), projected {:.1} min; {:.2} ms per update of all agents in training",
+            if crate::group_mlp::rust_products() { "MKL's" } else { "the Rust" },
+            op.steps_per_s,
+            op.steps_per_s / t.steps_per_s,
+            full / op.steps_per_s / 60.0,
+            1e3 * op.phase.updating / op.updates.max(1) as f64
+        )?;
+        let mut rates_shown = Vec::new();
         for u in &self.updates {
+            if !rates_shown.contains(&u.threads) {
+                rates_shown.push(u.threads);
+                writeln!(
+                    f,
+                    "  256^3 GEMM rate, {} thread(s): Rust products (fma_gemm, {:?}) {:.1} GFLOP/s, MKL through libtorch {:.1} GFLOP/s ({:.2}x)",
+                    u.threads,
+                    crate::fma_gemm::best_path(),
+                    u.rust_gemm_gflops,
+                    u.gemm_gflops,
+                    u.rust_gemm_gflops / u.gemm_gflops
+                )?;
+            }
+            let before = (!u.rust_products).then(|| {
+                self.updates
+                    .iter()
+                    .find(|r| r.rust_products && r.threads == u.threads && r.critics == u.critics)
+                    .map_or(String::new(), |r| {
+                        format!("; the Rust products are {:.2}x faster", u.secs / r.secs)
+                    })
+            });
             writeln!(
                 f,
-                "  update, {} critics per agent, {} thread(s): {:.2} ms for all {} agents = {:.2} ms per agent; {:.3} GFLOP per agent -> {:.1} GFLOP/s = {:.0} % of the 256^3 GEMM rate ({:.1} GFLOP/s, same threads, same run)",
+                "  update, {} critics per agent, {} thread(s), {} products: {:.2} ms for all {} agents = {:.2} ms per agent; {:.3} GFLOP per agent -> {:.1} GFLOP/s = {:.0} % of the 256^3 GEMM rate of those products ({:.1} GFLOP/s, same threads, same run){}{}",
                 u.critics,
                 u.threads,
+                if u.rust_products { "Rust" } else { "MKL" },
                 u.secs * 1e3,
                 u.agents,
                 u.ms_per_agent(),
                 u.flops_per_agent as f64 / 1e9,
                 u.gflops(),
                 100.0 * u.efficiency(),
-                u.gemm_gflops
+                u.own_gemm_gflops(),
+                if u.rust_products {
+                    format!(", {:.0} % of MKL's", 100.0 * u.gflops() / u.gemm_gflops)
+                } else {
+                    String::new()
+                },
+                before.unwrap_or_default()
             )?;
         }
         match &self.pytorch {
             Ok(ts) => {
                 for p in ts {
-                    let ours = self
-                        .updates
-                        .iter()
-                        .find(|u| u.threads == p.threads && u.critics == p.critics);
+                    let ours = self.updates.iter().find(|u| {
+                        u.rust_products && u.threads == p.threads && u.critics == p.critics
+                    });
                     write!(
                         f,
                         "  PyTorch baseline (CleanRL-style, torch {}, {} critics, {} thread(s), MKL_CBWR={}): {:.2} ms per agent update",

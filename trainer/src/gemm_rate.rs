@@ -170,23 +170,71 @@ pub fn gemm_gflops(n: i64, threads: usize, min_secs: f64) -> f64 {
     let a = Tensor::rand([n, n], opts);
     let b = Tensor::rand([n, n], opts);
     let out = Tensor::empty([n, n], opts);
+    let rate = median_rate(2.0 * (n as f64).powi(3), min_secs, || {
+        let _ = a.mm_out(&out, &b);
+    });
+    tch::set_num_threads(previous);
+    rate
+}
+
+/// GFLOP/s of `product` (`flops` each): timed one call at a time after a warm-up (ten calls
+/// or a tenth of `min_secs`, whichever is longer) until `min_secs` have passed and at least
+/// five were timed; the median.
+fn median_rate(flops: f64, min_secs: f64, mut product: impl FnMut()) -> f64 {
     let warm = Instant::now();
     let mut warm_calls = 0;
     while warm_calls < 10 || warm.elapsed().as_secs_f64() < 0.1 * min_secs {
-        let _ = a.mm_out(&out, &b);
+        product();
         warm_calls += 1;
     }
-    let flops = 2.0 * (n as f64).powi(3);
     let mut rates = Vec::new();
     let start = Instant::now();
     while rates.len() < 5 || start.elapsed().as_secs_f64() < min_secs {
         let t0 = Instant::now();
-        let _ = a.mm_out(&out, &b);
+        product();
         rates.push(flops / t0.elapsed().as_secs_f64().max(1e-12) / 1e9);
     }
-    tch::set_num_threads(previous);
     rates.sort_by(f64::total_cmp);
     rates[rates.len() / 2]
+}
+
+/// The same rate for the Rust products the update uses (`fma_gemm.rs`, [`crate::fma_gemm::
+/// best_path`], shared out over `threads` libtorch threads as in training), measured the
+/// same way as [`gemm_gflops`]: one product at a time into a preallocated output, the
+/// median after a warm-up.
+///
+/// # Panics
+/// If `n` or `threads` is 0 or `min_secs` is not finite.
+pub fn rust_gemm_gflops(n: usize, threads: usize, min_secs: f64) -> f64 {
+    use crate::fma_gemm::{group_gemm, Finish, Layout, Start};
+    assert!(
+        n > 0 && threads > 0 && min_secs.is_finite(),
+        "rust_gemm_gflops({n}, {threads}, {min_secs})"
+    );
+    let previous = tch::get_num_threads();
+    tch::set_num_threads(threads as i32);
+    let a: Vec<f32> = (0..n * n)
+        .map(|i| ((i * 7919) % 1000) as f32 / 1000.0)
+        .collect();
+    let b: Vec<f32> = (0..n * n)
+        .map(|i| ((i * 104_729) % 1000) as f32 / 1000.0)
+        .collect();
+    let mut c = vec![0f32; n * n];
+    let product = || {
+        group_gemm(
+            &mut c,
+            &a,
+            Layout::RowMajor,
+            &b,
+            Layout::RowMajor,
+            (1, n, n, n),
+            Start::Zero,
+            Finish::Plain,
+        )
+    };
+    let rate = median_rate(2.0 * (n as f64).powi(3), min_secs, product);
+    tch::set_num_threads(previous);
+    rate
 }
 
 /// What `scripts/bench_sac_pytorch.py` measured: the CleanRL-style PyTorch SAC update of the
@@ -461,6 +509,12 @@ mod tests {
             }
             other => panic!("{other:?}"),
         }
+    }
+
+    #[test]
+    fn rust_gemm_rate_is_positive() {
+        let r = rust_gemm_gflops(32, 1, 0.01);
+        assert!(r.is_finite() && r > 0.0, "{r}");
     }
 
     #[test]

@@ -250,7 +250,13 @@ kernel! {
                 let (row, out) = (&a[r..r + inputs], &mut below[r..r + inputs]);
                 let d = &dy[(g * batch + b) * o..(g * batch + b + 1) * o];
                 let w0 = &wt[..inputs];
-                if o == 2 {
+                if o == 1 {
+                    let d0 = d[0];
+                    for ((out, &x), &w0) in out.iter_mut().zip(row).zip(w0) {
+                        let v = d0 * w0;
+                        *out = if x > 0.0 { v } else { 0.0 };
+                    }
+                } else if o == 2 {
                     let (d0, d1, w1) = (d[0], d[1], &wt[inputs..2 * inputs]);
                     for (((out, &x), &w0), &w1) in out.iter_mut().zip(row).zip(w0).zip(w1) {
                         let v = d0 * w0 + d1 * w1;
@@ -317,17 +323,38 @@ pub(crate) fn head_backward(a: &Tensor, w: &Tensor, dy: &Tensor, weight_grads: b
             data_mut(&mut below_bias),
         )
     };
-    head_backward_k(
-        bl,
-        dw,
-        dbb,
-        bb,
-        ra.data(),
-        rwt.data(),
-        rdy.data(),
-        groups,
-        o as usize,
+    let o = o as usize;
+    let (a, wt, dy) = (ra.data(), rwt.data(), rdy.data());
+    let per = batch * inputs;
+    let (wsz, bsz, bbsz) = (dw.len() / groups, dbb.len() / groups, bb.len() / groups);
+    let (bl, dw, dbb, bb) = (
+        Pieces::new(bl),
+        Pieces::new(dw),
+        Pieces::new(dbb),
+        Pieces::new(bb),
     );
+    over_groups(groups, &|r| {
+        // SAFETY: each thread writes its own groups of the four outputs.
+        let (bl, dw, dbb, bb) = unsafe {
+            (
+                bl.range(rows(&r, per)),
+                dw.range(rows(&r, wsz)),
+                dbb.range(rows(&r, bsz)),
+                bb.range(rows(&r, bbsz)),
+            )
+        };
+        head_backward_k(
+            bl,
+            dw,
+            dbb,
+            bb,
+            &a[rows(&r, per)],
+            &wt[rows(&r, o * inputs)],
+            &dy[rows(&r, batch * o)],
+            r.len(),
+            o,
+        );
+    });
     HeadGrads {
         weights: weight_grads.then(|| (dwt.transpose(1, 2).contiguous(), db)),
         below,
@@ -471,4 +498,76 @@ pub(crate) fn polyak(target: &mut Tensor, source: &Tensor, tau: f64) {
         // SAFETY: each thread writes its own share.
         polyak_k(unsafe { t.range(r.clone()) }, &src[r], tau as f32);
     });
+}
+
+/// A wide layer's forward pass with the Rust products: `relu?(b + x w)` for `x [G, B, in]`,
+/// `w [G, in, out]`, `bias [G, 1, out]`, the bias as each chain's start and the ReLU in the
+/// store (`fma_gemm.rs`).
+pub(crate) fn linear_forward(x: &Tensor, w: &Tensor, bias: &Tensor, relu: bool) -> Tensor {
+    use crate::fma_gemm::{group_gemm, Finish, Layout, Start};
+    let (groups, batch, inputs) = dims3(x);
+    let outputs = w.size()[2] as usize;
+    let (rx, rw, rb) = (Read::new(x), Read::new(w), Read::new(bias));
+    let mut z = fresh(&[groups as i64, batch as i64, outputs as i64], false);
+    // SAFETY: `z` is fresh.
+    let zz = unsafe { data_mut(&mut z) };
+    let finish = if relu { Finish::Relu } else { Finish::Plain };
+    group_gemm(
+        zz,
+        rx.data(),
+        Layout::RowMajor,
+        rw.data(),
+        Layout::RowMajor,
+        (groups, batch, outputs, inputs),
+        Start::Bias(rb.data()),
+        finish,
+    );
+    z
+}
+
+/// A wide layer's weight gradient with the Rust products: `a^T dz` per group, `a [G, B, in]`
+/// (the layer's input), `dz [G, B, out]`: `[G, in, out]`.
+pub(crate) fn weight_grad(a: &Tensor, dz: &Tensor) -> Tensor {
+    use crate::fma_gemm::{group_gemm, Finish, Layout, Start};
+    let (groups, batch, inputs) = dims3(a);
+    let outputs = dz.size()[2] as usize;
+    let (ra, rd) = (Read::new(a), Read::new(dz));
+    let mut dw = fresh(&[groups as i64, inputs as i64, outputs as i64], false);
+    // SAFETY: `dw` is fresh.
+    let out = unsafe { data_mut(&mut dw) };
+    group_gemm(
+        out,
+        ra.data(),
+        Layout::Transposed,
+        rd.data(),
+        Layout::RowMajor,
+        (groups, inputs, outputs, batch),
+        Start::Zero,
+        Finish::Plain,
+    );
+    dw
+}
+
+/// The gradient below a wide layer with the Rust products: `(dz w^T) * (a > 0)` per group
+/// (the ReLU backward's mask in the store), `dz [G, B, out]`, `w [G, in, out]`, `a [G, B,
+/// in]` the layer's input (a ReLU's output): `[G, B, in]`.
+pub(crate) fn input_grad_masked(dz: &Tensor, w: &Tensor, a: &Tensor) -> Tensor {
+    use crate::fma_gemm::{group_gemm, Finish, Layout, Start};
+    let (groups, batch, outputs) = dims3(dz);
+    let inputs = w.size()[1] as usize;
+    let (rd, rw, ra) = (Read::new(dz), Read::new(w), Read::new(a));
+    let mut below = fresh(&[groups as i64, batch as i64, inputs as i64], false);
+    // SAFETY: `below` is fresh.
+    let out = unsafe { data_mut(&mut below) };
+    group_gemm(
+        out,
+        rd.data(),
+        Layout::RowMajor,
+        rw.data(),
+        Layout::Transposed,
+        (groups, batch, inputs, outputs),
+        Start::Zero,
+        Finish::MaskPositive(ra.data()),
+    );
+    below
 }

@@ -13,6 +13,33 @@
 use crate::group_kernels as k;
 use tch::{Kind, Tensor};
 
+/// Which code computes the wide layers' products: 0 not chosen yet, 1 Rust, 2 MKL.
+static PRODUCTS: std::sync::atomic::AtomicU8 = std::sync::atomic::AtomicU8::new(0);
+
+/// Whether the wide layers' products run in Rust (`fma_gemm.rs`, the default) rather than
+/// through libtorch's `bmm` (MKL). `WAKESTEER_PRODUCTS=mkl` picks MKL for the process, and
+/// [`set_rust_products`] for what follows (`trainer bench` times both); the bits differ.
+pub fn rust_products() -> bool {
+    use std::sync::atomic::Ordering;
+    match PRODUCTS.load(Ordering::Relaxed) {
+        1 => true,
+        2 => false,
+        _ => {
+            let rust = std::env::var("WAKESTEER_PRODUCTS").map_or(true, |v| v != "mkl");
+            PRODUCTS.store(if rust { 1 } else { 2 }, Ordering::Relaxed);
+            rust
+        }
+    }
+}
+
+/// Choose the Rust products (`true`) or MKL's for the updates that follow.
+pub fn set_rust_products(rust: bool) {
+    PRODUCTS.store(
+        if rust { 1 } else { 2 },
+        std::sync::atomic::Ordering::Relaxed,
+    );
+}
+
 /// `G` linear layers side by side, each slice initialised as PyTorch's `nn.Linear` (and so
 /// CleanRL): uniform in +-1/sqrt(fan_in).
 pub struct GroupLinear {
@@ -53,6 +80,8 @@ impl GroupLinear {
                 let _ = y.relu_();
             }
             y
+        } else if rust_products() {
+            k::linear_forward(x, &self.w, &self.b, relu)
         } else {
             let mut z = x.bmm(&self.w.detach());
             k::add_bias_relu(&mut z, &self.b, relu);
@@ -157,15 +186,24 @@ impl GroupMlp {
                 db = g.below_bias;
                 continue;
             }
+            let rust = rust_products();
             if weight_grads {
-                let dw = a.transpose(1, 2).bmm(&dz);
+                let dw = if rust {
+                    k::weight_grad(a, &dz)
+                } else {
+                    a.transpose(1, 2).bmm(&dz)
+                };
                 let bias = match db.take() {
                     Some(b) => b,
                     None => k::batch_sums(&dz),
                 };
                 params.push((dw, bias));
             }
-            if i > 0 {
+            if i > 0 && rust {
+                let below = k::input_grad_masked(&dz, &w, a);
+                db = weight_grads.then(|| k::batch_sums(&below));
+                dz = below;
+            } else if i > 0 {
                 let mut below = dz.bmm(&w.transpose(1, 2));
                 db = k::relu_backward(&mut below, a, weight_grads);
                 dz = below;

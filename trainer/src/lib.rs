@@ -14,6 +14,7 @@ pub mod bench;
 pub mod best_probe;
 pub mod checkpoint;
 pub mod error;
+pub mod fma_gemm;
 pub mod gemm_rate;
 mod group_kernels;
 pub mod group_mlp;

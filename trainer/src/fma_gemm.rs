@@ -439,7 +439,15 @@ fn pack_a(out: &mut [f32], a: &View, i0: usize, rows: usize, mr: usize) {
     if rows < mr {
         out.fill(0.0);
     }
-    if a.rs == 1 {
+    if a.rs == 1 && rows == mr && mr == 8 {
+        // Whole blocks of the AVX-512 kernel: fixed-size copies the compiler inlines (a
+        // `copy_from_slice` of a length it does not know is a call to memcpy each).
+        for (kk, d) in out.chunks_exact_mut(8).enumerate() {
+            let src = &a.data[i0 + kk * a.cs..i0 + kk * a.cs + 8];
+            let d: &mut [f32; 8] = d.try_into().expect("8 values");
+            *d = src.try_into().expect("8 values");
+        }
+    } else if a.rs == 1 {
         for kk in 0..k {
             let src = &a.data[i0 + kk * a.cs..i0 + kk * a.cs + rows];
             out[kk * mr..kk * mr + rows].copy_from_slice(src);

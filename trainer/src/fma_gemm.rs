@@ -470,6 +470,9 @@ mod avx512 {
     /// 8 rows x 32 columns: 16 accumulators of 16 lanes.
     pub(super) struct K8x32;
 
+    /// How many steps of k ahead B's rows are prefetched.
+    const PREFETCH: usize = 16;
+
     impl Micro for K8x32 {
         const MR: usize = 8;
         const NR: usize = 32;
@@ -523,6 +526,11 @@ mod avx512 {
         }
         for kk in 0..k {
             let b = bp.add(kk * bks);
+            // B's row `PREFETCH` steps ahead (in place, its rows are a row of B apart, from
+            // L2), into L1 before the loads need it; past the end it only names an address.
+            let ahead = bp.wrapping_add((kk + PREFETCH) * bks);
+            _mm_prefetch::<_MM_HINT_T0>(ahead as *const i8);
+            _mm_prefetch::<_MM_HINT_T0>(ahead.wrapping_add(16) as *const i8);
             let (b0, b1) = (_mm512_loadu_ps(b), _mm512_loadu_ps(b.add(16)));
             let ak = a.add(kk * aks);
             for (r, row) in acc.iter_mut().enumerate() {
@@ -559,6 +567,9 @@ mod avx2 {
 
     /// 6 rows x 16 columns: 12 accumulators of 8 lanes.
     pub(super) struct K6x16;
+
+    /// How many steps of k ahead B's rows are prefetched.
+    const PREFETCH: usize = 16;
 
     impl Micro for K6x16 {
         const MR: usize = 6;
@@ -613,6 +624,8 @@ mod avx2 {
         }
         for kk in 0..k {
             let b = bp.add(kk * bks);
+            // As in the AVX-512 kernel: B's row `PREFETCH` steps ahead (one cache line).
+            _mm_prefetch::<_MM_HINT_T0>(bp.wrapping_add((kk + PREFETCH) * bks) as *const i8);
             let (b0, b1) = (_mm256_loadu_ps(b), _mm256_loadu_ps(b.add(8)));
             let ak = a.add(kk * aks);
             for (r, row) in acc.iter_mut().enumerate() {

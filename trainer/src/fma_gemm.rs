@@ -182,6 +182,33 @@ pub fn gemm_cols(
     finish: Finish,
     cols: std::ops::Range<usize>,
 ) {
+    if a.rows > 0 && !cols.is_empty() {
+        assert!(c.len() >= (a.rows - 1) * ldc + b.cols, "output too short");
+    }
+    // SAFETY: `c` covers the output (checked) and is borrowed mutably for the call.
+    unsafe { gemm_cols_at(path, c.as_mut_ptr(), ldc, a, b, start, finish, cols) }
+}
+
+/// [`gemm_cols`] on an output given by its pointer, for threads that write different
+/// columns of one output at the same time.
+///
+/// # Safety
+/// `c` covers `(a.rows - 1) * ldc + b.cols` elements; while the call runs nothing else
+/// reads or writes the elements of columns `cols` of its rows.
+///
+/// # Panics
+/// As [`gemm_cols`], but for the output's length.
+#[allow(clippy::too_many_arguments)]
+unsafe fn gemm_cols_at(
+    path: Path,
+    c: *mut f32,
+    ldc: usize,
+    a: View,
+    b: View,
+    start: Start,
+    finish: Finish,
+    cols: std::ops::Range<usize>,
+) {
     let (m, k, n) = (a.rows, a.cols, b.cols);
     assert_eq!(b.rows, k, "inner dimensions");
     assert!(cols.start <= cols.end && cols.end <= n && ldc >= n);
@@ -190,7 +217,6 @@ pub fn gemm_cols(
     if m == 0 || cols.is_empty() {
         return;
     }
-    assert!(c.len() >= (m - 1) * ldc + n, "output too short");
     if let Start::Bias(bias) = start {
         assert!(bias.len() >= n, "bias too short");
     }
@@ -199,12 +225,14 @@ pub fn gemm_cols(
     }
     assert!(available(path), "{path:?} does not run on this CPU");
     match path {
-        Path::Scalar => scalar(c, ldc, a, b, start, finish, cols),
+        // SAFETY: the caller's contract on `c`; shapes and lengths checked.
+        Path::Scalar => unsafe { scalar(c, ldc, a, b, start, finish, cols) },
         #[cfg(target_arch = "x86_64")]
-        // SAFETY: the CPU has AVX-512F (asserted above); shapes and lengths checked.
+        // SAFETY: the CPU has AVX-512F (asserted above); the caller's contract on `c`;
+        // shapes and lengths checked.
         Path::Avx512 => unsafe { drive::<avx512::K8x32>(c, ldc, a, b, start, finish, cols) },
         #[cfg(target_arch = "x86_64")]
-        // SAFETY: the CPU has AVX2 and FMA (asserted above); shapes and lengths checked.
+        // SAFETY: the CPU has AVX2 and FMA (asserted above); as above.
         Path::Avx2Fma => unsafe { drive::<avx2::K6x16>(c, ldc, a, b, start, finish, cols) },
         #[cfg(not(target_arch = "x86_64"))]
         _ => unreachable!(),
@@ -212,8 +240,11 @@ pub fn gemm_cols(
 }
 
 /// The definition: every element's chain, one at a time.
-fn scalar(
-    c: &mut [f32],
+///
+/// # Safety
+/// [`gemm_cols_at`]'s contract on `c`.
+unsafe fn scalar(
+    c: *mut f32,
     ldc: usize,
     a: View,
     b: View,
@@ -223,15 +254,16 @@ fn scalar(
 ) {
     for i in 0..a.rows {
         for j in cols.clone() {
+            let at = c.add(i * ldc + j);
             let mut v = match start {
                 Start::Zero => 0.0,
                 Start::Bias(bias) => bias[j],
-                Start::Current => c[i * ldc + j],
+                Start::Current => *at,
             };
             for kk in 0..a.cols {
                 v = a.data[i * a.rs + kk * a.cs].mul_add(b.data[kk * b.rs + j * b.cs], v);
             }
-            c[i * ldc + j] = match finish {
+            *at = match finish {
                 Finish::Plain => v,
                 Finish::Relu => relu(v),
                 Finish::MaskPositive(mask) => masked(v, mask[i * ldc + j]),
@@ -283,9 +315,9 @@ fn aligned(v: &mut Vec<f32>, len: usize) -> &mut [f32] {
 /// The blocked product with kernel `K`: B's panels packed once, then row block by row block.
 ///
 /// # Safety
-/// The CPU has `K`'s features; [`gemm_cols`]'s checks hold.
+/// The CPU has `K`'s features; [`gemm_cols_at`]'s contract and checks hold.
 unsafe fn drive<K: Micro>(
-    c: &mut [f32],
+    c: *mut f32,
     ldc: usize,
     a: View,
     b: View,
@@ -313,7 +345,7 @@ unsafe fn drive<K: Micro>(
         let apack = aligned(as_, k * mr);
         let edge = aligned(es, 2 * mr * nr);
         let (etile, emask) = edge.split_at_mut(mr * nr);
-        let cp = c.as_mut_ptr();
+        let cp = c;
         for i0 in (0..m).step_by(mr) {
             let rows = mr.min(m - i0);
             let (ap, ars, aks) = if a.cs == 1 && rows == mr {
@@ -351,7 +383,7 @@ unsafe fn drive<K: Micro>(
                     let mut ebias = [0f32; 32];
                     for r in 0..rows {
                         for q in 0..w {
-                            etile[r * nr + q] = c[(i0 + r) * ldc + j0 + q];
+                            etile[r * nr + q] = *cp.add((i0 + r) * ldc + j0 + q);
                             if let Finish::MaskPositive(mask) = finish {
                                 emask[r * nr + q] = mask[(i0 + r) * ldc + j0 + q];
                             }
@@ -384,7 +416,7 @@ unsafe fn drive<K: Micro>(
                     );
                     for r in 0..rows {
                         for q in 0..w {
-                            c[(i0 + r) * ldc + j0 + q] = etile[r * nr + q];
+                            *cp.add((i0 + r) * ldc + j0 + q) = etile[r * nr + q];
                         }
                     }
                 }
@@ -709,9 +741,8 @@ pub fn group_gemm(
             let g = item / per_group;
             let last = r.end.min((g + 1) * per_group);
             let cols = (item - g * per_group) * 32..((last - g * per_group) * 32).min(n);
-            // SAFETY: threads write disjoint column ranges of the output (their items), and
-            // nobody reads the output during the region but the thread owning the columns.
-            let cg = unsafe { std::slice::from_raw_parts_mut(out.get().add(g * m * n), m * n) };
+            // The group's output, by pointer: other threads may be writing its other columns.
+            let cg = out.get().wrapping_add(g * m * n);
             let s = match start {
                 Start::Bias(bias) => Start::Bias(&bias[g * n..(g + 1) * n]),
                 s => s,
@@ -722,16 +753,20 @@ pub fn group_gemm(
                 }
                 f => f,
             };
-            gemm_cols(
-                path,
-                cg,
-                n,
-                view(a, a_layout, g, m, k),
-                view(b, b_layout, g, k, n),
-                s,
-                f,
-                cols,
-            );
+            // SAFETY: `cg` covers the group's `m x n` output (its length checked above);
+            // the threads' items are disjoint, so no other thread touches columns `cols`.
+            unsafe {
+                gemm_cols_at(
+                    path,
+                    cg,
+                    n,
+                    view(a, a_layout, g, m, k),
+                    view(b, b_layout, g, k, n),
+                    s,
+                    f,
+                    cols,
+                );
+            }
             item = last;
         }
     });

@@ -13,6 +13,7 @@
 //! Shapes follow `group_mlp.rs`: activations `[G, B, width]`, weights `[G, in, out]`, bias
 //! `[G, 1, out]`, all contiguous f32 on the CPU.
 
+use crate::fma_gemm::{group_gemm, Finish, Layout, Start};
 use crate::omp_team::{on_team, share, torch_threads, Pieces};
 use std::ops::Range;
 use tch::{Kind, Tensor};
@@ -500,74 +501,88 @@ pub(crate) fn polyak(target: &mut Tensor, source: &Tensor, tau: f64) {
     });
 }
 
+/// `[G, M, N]`: the Rust products `start + a b` (then `finish`) of `a` and `b` in the given
+/// layouts, shapes `(G, M, N, K)` (`fma_gemm::group_gemm`).
+fn rust_products(
+    a: &Read,
+    a_layout: Layout,
+    b: &Read,
+    b_layout: Layout,
+    (groups, m, n, k): (usize, usize, usize, usize),
+    start: Start,
+    finish: Finish,
+) -> Tensor {
+    let mut c = fresh(&[groups as i64, m as i64, n as i64], false);
+    // SAFETY: `c` is fresh.
+    let out = unsafe { data_mut(&mut c) };
+    group_gemm(
+        out,
+        a.data(),
+        a_layout,
+        b.data(),
+        b_layout,
+        (groups, m, n, k),
+        start,
+        finish,
+    );
+    c
+}
+
 /// A wide layer's forward pass with the Rust products: `relu?(b + x w)` for `x [G, B, in]`,
 /// `w [G, in, out]`, `bias [G, 1, out]`, the bias as each chain's start and the ReLU in the
 /// store (`fma_gemm.rs`).
 pub(crate) fn linear_forward(x: &Tensor, w: &Tensor, bias: &Tensor, relu: bool) -> Tensor {
-    use crate::fma_gemm::{group_gemm, Finish, Layout, Start};
     let (groups, batch, inputs) = dims3(x);
     let outputs = w.size()[2] as usize;
     let (rx, rw, rb) = (Read::new(x), Read::new(w), Read::new(bias));
-    let mut z = fresh(&[groups as i64, batch as i64, outputs as i64], false);
-    // SAFETY: `z` is fresh.
-    let zz = unsafe { data_mut(&mut z) };
     let finish = if relu { Finish::Relu } else { Finish::Plain };
-    group_gemm(
-        zz,
-        rx.data(),
+    let dims = (groups, batch, outputs, inputs);
+    let start = Start::Bias(rb.data());
+    rust_products(
+        &rx,
         Layout::RowMajor,
-        rw.data(),
+        &rw,
         Layout::RowMajor,
-        (groups, batch, outputs, inputs),
-        Start::Bias(rb.data()),
+        dims,
+        start,
         finish,
-    );
-    z
+    )
 }
 
 /// A wide layer's weight gradient with the Rust products: `a^T dz` per group, `a [G, B, in]`
 /// (the layer's input), `dz [G, B, out]`: `[G, in, out]`.
 pub(crate) fn weight_grad(a: &Tensor, dz: &Tensor) -> Tensor {
-    use crate::fma_gemm::{group_gemm, Finish, Layout, Start};
     let (groups, batch, inputs) = dims3(a);
     let outputs = dz.size()[2] as usize;
     let (ra, rd) = (Read::new(a), Read::new(dz));
-    let mut dw = fresh(&[groups as i64, inputs as i64, outputs as i64], false);
-    // SAFETY: `dw` is fresh.
-    let out = unsafe { data_mut(&mut dw) };
-    group_gemm(
-        out,
-        ra.data(),
+    let dims = (groups, inputs, outputs, batch);
+    rust_products(
+        &ra,
         Layout::Transposed,
-        rd.data(),
+        &rd,
         Layout::RowMajor,
-        (groups, inputs, outputs, batch),
+        dims,
         Start::Zero,
         Finish::Plain,
-    );
-    dw
+    )
 }
 
 /// The gradient below a wide layer with the Rust products: `(dz w^T) * (a > 0)` per group
 /// (the ReLU backward's mask in the store), `dz [G, B, out]`, `w [G, in, out]`, `a [G, B,
 /// in]` the layer's input (a ReLU's output): `[G, B, in]`.
 pub(crate) fn input_grad_masked(dz: &Tensor, w: &Tensor, a: &Tensor) -> Tensor {
-    use crate::fma_gemm::{group_gemm, Finish, Layout, Start};
     let (groups, batch, outputs) = dims3(dz);
     let inputs = w.size()[1] as usize;
     let (rd, rw, ra) = (Read::new(dz), Read::new(w), Read::new(a));
-    let mut below = fresh(&[groups as i64, batch as i64, inputs as i64], false);
-    // SAFETY: `below` is fresh.
-    let out = unsafe { data_mut(&mut below) };
-    group_gemm(
-        out,
-        rd.data(),
+    let dims = (groups, batch, inputs, outputs);
+    let mask = Finish::MaskPositive(ra.data());
+    rust_products(
+        &rd,
         Layout::RowMajor,
-        rw.data(),
+        &rw,
         Layout::Transposed,
-        (groups, batch, inputs, outputs),
+        dims,
         Start::Zero,
-        Finish::MaskPositive(ra.data()),
-    );
-    below
+        mask,
+    )
 }

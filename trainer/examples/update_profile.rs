@@ -38,11 +38,27 @@ fn main() -> anyhow::Result<()> {
         args.updates,
         3,
     )?;
+    // The issue-19 ratio in the same process: GEMM FLOPs over the time, against the Rust
+    // products' 256^3 rate with the same threads (what `trainer bench` reports).
+    let flops = wakesteer_trainer::gemm_rate::sac_update_flops(
+        wakesteer_export::runtime::OBS_DIM as i64,
+        cfg.sac.hidden,
+        cfg.sac.batch_size as i64,
+        cfg.sac.policy_frequency,
+        if args.cost_critics { 4 } else { 2 },
+    )
+    .total(false) as f64
+        * cfg.env.n_turbines as f64;
+    let rate = wakesteer_trainer::gemm_rate::rust_gemm_gflops(256, args.threads as usize, 1.0);
     println!(
-        "{:.3} ms per update of all {} agents ({} libtorch thread(s))",
+        "{:.3} ms per update of all {} agents ({} libtorch thread(s)): {:.1} GFLOP/s, {:.0} % of \
+         the Rust 256^3 rate ({:.1} GFLOP/s)",
         s * 1e3,
         cfg.env.n_turbines,
-        args.threads
+        args.threads,
+        flops / s / 1e9,
+        100.0 * flops / s / 1e9 / rate,
+        rate
     );
     Ok(())
 }

@@ -43,9 +43,11 @@ impl Adam {
         }
     }
 
-    /// Back-propagate `loss` to the parameters and update them. The gradients come back
+    /// Back-propagate `loss` to the parameters and update them (the tests' reference; the
+    /// update takes its gradients by hand). The gradients come back
     /// as fresh tensors (`torch.autograd.grad`), not accumulated into `.grad`: no pass to
     /// zero them and none to add into them.
+    #[cfg(test)]
     pub(crate) fn backward_step(&mut self, loss: &Tensor) {
         let grads = Tensor::run_backward(&[loss], &self.vars, false, false);
         self.step(grads);
@@ -54,7 +56,19 @@ impl Adam {
     /// One step with the gradients `grads`, one per parameter in the order given to
     /// [`Adam::new`] (an undefined tensor leaves its parameter as it is).
     pub(crate) fn step(&mut self, grads: Vec<Tensor>) {
+        self.step_averaging(grads, &mut [], 0.0);
+    }
+
+    /// [`Adam::step`], and with `targets` non-empty (one per parameter, same shapes) each
+    /// target moved toward its parameter's new value in the same pass, `target <- target +
+    /// tau (param - target)` (the Polyak average of SAC's target critics: the same values
+    /// as a pass of its own after the step, without reading the parameters again).
+    pub(crate) fn step_averaging(&mut self, grads: Vec<Tensor>, targets: &mut [Tensor], tau: f64) {
         assert_eq!(grads.len(), self.vars.len(), "one gradient per parameter");
+        assert!(
+            targets.is_empty() || targets.len() == self.vars.len(),
+            "one target per parameter"
+        );
         self.t += 1;
         let c1 = 1.0 - Self::B1.powi(self.t as i32);
         let c2_sqrt = (1.0 - Self::B2.powi(self.t as i32)).sqrt();
@@ -64,36 +78,64 @@ impl Adam {
             eps_c2: (Self::EPS * c2_sqrt) as f32,
             scale: (-self.lr * c2_sqrt / c1) as f32,
         };
+        let tau = tau as f32;
         // Contiguous f32, and kept alive while the slices below read them; `None` for a
         // parameter the loss does not reach.
         let grads: Vec<Option<Read>> = grads
             .iter()
             .map(|g| g.defined().then(|| Read::new(g)))
             .collect();
+        let mut targets: Vec<Option<&mut Tensor>> = if targets.is_empty() {
+            self.vars.iter().map(|_| None).collect()
+        } else {
+            targets.iter_mut().map(Some).collect()
+        };
         let mut work = Vec::with_capacity(self.vars.len());
-        for (((x, m), v), g) in self
+        for ((((x, m), v), g), target) in self
             .vars
             .iter_mut()
             .zip(&mut self.m)
             .zip(&mut self.v)
             .zip(&grads)
+            .zip(&mut targets)
         {
+            // A parameter without a gradient would keep its target unaveraged: SAC's critics
+            // all have one.
+            assert!(
+                g.is_some() || target.is_none(),
+                "a target needs its gradient"
+            );
             let Some(g) = g else { continue };
-            // SAFETY: `x`, `m` and `v` are distinct contiguous f32 CPU tensors of one shape
-            // (the moments were made with `zeros_like`), and nothing else touches their data
-            // while the slices live.
+            // SAFETY: `x`, `m`, `v` (and the target) are distinct contiguous f32 CPU tensors
+            // of one shape (the moments were made with `zeros_like`, the target is the
+            // parameter's twin), and nothing else touches their data while the slices live.
             let (x, m, v) = unsafe { (data_mut(x), data_mut(m), data_mut(v)) };
-            work.push((Pieces::new(x), g.data(), Pieces::new(m), Pieces::new(v)));
+            let target = target.as_mut().map(|t| {
+                assert_eq!(t.numel(), x.len(), "a target of its parameter's shape");
+                // SAFETY: as above.
+                Pieces::new(unsafe { data_mut(t) })
+            });
+            work.push((
+                Pieces::new(x),
+                g.data(),
+                Pieces::new(m),
+                Pieces::new(v),
+                target,
+            ));
         }
         // Every tensor's elements shared out over libtorch's threads (element-wise: the bits
         // do not depend on the split).
         on_team(torch_threads(), &|t, n| {
-            for (x, g, m, v) in &work {
+            for (x, g, m, v, target) in &work {
                 let r = share(g.len(), t, n);
                 // SAFETY: each thread updates its own share of each tensor.
                 let (x, m, v) =
                     unsafe { (x.range(r.clone()), m.range(r.clone()), v.range(r.clone())) };
-                fused_step(x, &g[r], m, v, &k);
+                fused_step(x, &g[r.clone()], m, v, &k);
+                if let Some(target) = target {
+                    // SAFETY: as above; `x` is this thread's share, just stepped (in L1).
+                    polyak_toward(unsafe { target.range(r) }, x, tau);
+                }
             }
         });
     }
@@ -138,6 +180,16 @@ crate::group_kernels::kernel! {
             *m += k.one_minus_b1 * (g - *m);
             *v += k.one_minus_b2 * (g * g - *v);
             *x += *m / (denominator(*v, k.eps_c2) / k.scale);
+        }
+    }
+}
+
+crate::group_kernels::kernel! {
+    /// `t <- t + tau (s - t)`, element by element (the target critics' Polyak average,
+    /// `group_kernels::polyak`'s arithmetic).
+    fn polyak_toward(t: &mut [f32], s: &[f32], tau: f32) {
+        for (t, &s) in t.iter_mut().zip(s) {
+            *t += tau * (s - *t);
         }
     }
 }

@@ -378,15 +378,17 @@ unsafe fn drive<K: Micro>(
                     K::tile(k, ap, ars, aks, bp, bks, cp.add(i0 * ldc + j0), ldc, sp, fp);
                 } else {
                     // An edge tile: through a full local tile, then its valid part back.
-                    etile.fill(0.0);
-                    emask.fill(0.0);
+                    // Only the valid part of the local tile and mask is read in (what lies
+                    // past it is computed and dropped, so any values there do).
                     let mut ebias = [0f32; 32];
                     for r in 0..rows {
-                        for q in 0..w {
-                            etile[r * nr + q] = *cp.add((i0 + r) * ldc + j0 + q);
-                            if let Finish::MaskPositive(mask) = finish {
-                                emask[r * nr + q] = mask[(i0 + r) * ldc + j0 + q];
-                            }
+                        let at = (i0 + r) * ldc + j0;
+                        if let Start::Current = start {
+                            let row = std::slice::from_raw_parts(cp.add(at), w);
+                            etile[r * nr..r * nr + w].copy_from_slice(row);
+                        }
+                        if let Finish::MaskPositive(mask) = finish {
+                            emask[r * nr..r * nr + w].copy_from_slice(&mask[at..at + w]);
                         }
                     }
                     let sp = match start {
@@ -401,23 +403,12 @@ unsafe fn drive<K: Micro>(
                         Finish::Relu => FinishP::Relu,
                         Finish::MaskPositive(_) => FinishP::Mask(emask.as_ptr(), nr),
                     };
-                    pack_a(apack, &a, i0, rows, mr);
-                    K::tile(
-                        k,
-                        apack.as_ptr(),
-                        1,
-                        mr,
-                        bp,
-                        bks,
-                        etile.as_mut_ptr(),
-                        nr,
-                        sp,
-                        fp,
-                    );
+                    // The row block's A as the whole tiles read it (packed above when
+                    // `rows < mr`, zero past `rows`).
+                    K::tile(k, ap, ars, aks, bp, bks, etile.as_mut_ptr(), nr, sp, fp);
                     for r in 0..rows {
-                        for q in 0..w {
-                            *cp.add((i0 + r) * ldc + j0 + q) = etile[r * nr + q];
-                        }
+                        let row = std::slice::from_raw_parts_mut(cp.add((i0 + r) * ldc + j0), w);
+                        row.copy_from_slice(&etile[r * nr..r * nr + w]);
                     }
                 }
             }
@@ -453,11 +444,77 @@ fn pack_b(out: &mut [f32], b: &View, j0: usize, j1: usize, nr: usize) {
             if w < nr {
                 panel.fill(0.0);
             }
+            #[cfg(target_arch = "x86_64")]
+            if b.rs == 1 && w == nr && std::arch::is_x86_feature_detected!("avx") {
+                // SAFETY: AVX checked; the panel's columns c0..c0 + nr are inside B.
+                unsafe { transpose_into_panel(panel, nr, b, c0) };
+                continue;
+            }
             for q in 0..w {
                 let col = &b.data[(c0 + q) * b.cs..];
                 for kk in 0..k {
                     panel[kk * nr + q] = col[kk * b.rs];
                 }
+            }
+        }
+    }
+}
+
+/// A whole panel of a B stored transposed (`b.rs == 1`: column `c0 + q` is a run of `k`
+/// values), eight columns by eight rows of k at a time through an 8 x 8 register transpose
+/// (element by element, every store touched a new cache line of the panel); the last `k % 8`
+/// rows one by one. The same values in the same places as the loop it replaces.
+///
+/// # Safety
+/// The CPU has AVX; columns `c0..c0 + nr` are inside `b`, `nr` is a multiple of 8 and
+/// `panel` holds `b.rows * nr` values.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+unsafe fn transpose_into_panel(panel: &mut [f32], nr: usize, b: &View, c0: usize) {
+    use std::arch::x86_64::*;
+    let k = b.rows;
+    assert!(
+        panel.len() >= k * nr && nr.is_multiple_of(8) && (c0 + nr - 1) * b.cs + k <= b.data.len()
+    );
+    let (src, dst) = (b.data.as_ptr(), panel.as_mut_ptr());
+    let whole = k - k % 8;
+    for q0 in (0..nr).step_by(8) {
+        let col = |i: usize| src.add((c0 + q0 + i) * b.cs);
+        for kk in (0..whole).step_by(8) {
+            let r: [__m256; 8] = std::array::from_fn(|i| _mm256_loadu_ps(col(i).add(kk)));
+            let t0 = _mm256_unpacklo_ps(r[0], r[1]);
+            let t1 = _mm256_unpackhi_ps(r[0], r[1]);
+            let t2 = _mm256_unpacklo_ps(r[2], r[3]);
+            let t3 = _mm256_unpackhi_ps(r[2], r[3]);
+            let t4 = _mm256_unpacklo_ps(r[4], r[5]);
+            let t5 = _mm256_unpackhi_ps(r[4], r[5]);
+            let t6 = _mm256_unpacklo_ps(r[6], r[7]);
+            let t7 = _mm256_unpackhi_ps(r[6], r[7]);
+            let s0 = _mm256_shuffle_ps::<0x44>(t0, t2);
+            let s1 = _mm256_shuffle_ps::<0xEE>(t0, t2);
+            let s2 = _mm256_shuffle_ps::<0x44>(t1, t3);
+            let s3 = _mm256_shuffle_ps::<0xEE>(t1, t3);
+            let s4 = _mm256_shuffle_ps::<0x44>(t4, t6);
+            let s5 = _mm256_shuffle_ps::<0xEE>(t4, t6);
+            let s6 = _mm256_shuffle_ps::<0x44>(t5, t7);
+            let s7 = _mm256_shuffle_ps::<0xEE>(t5, t7);
+            let rows = [
+                _mm256_permute2f128_ps::<0x20>(s0, s4),
+                _mm256_permute2f128_ps::<0x20>(s1, s5),
+                _mm256_permute2f128_ps::<0x20>(s2, s6),
+                _mm256_permute2f128_ps::<0x20>(s3, s7),
+                _mm256_permute2f128_ps::<0x31>(s0, s4),
+                _mm256_permute2f128_ps::<0x31>(s1, s5),
+                _mm256_permute2f128_ps::<0x31>(s2, s6),
+                _mm256_permute2f128_ps::<0x31>(s3, s7),
+            ];
+            for (j, v) in rows.into_iter().enumerate() {
+                _mm256_storeu_ps(dst.add((kk + j) * nr + q0), v);
+            }
+        }
+        for kk in whole..k {
+            for i in 0..8 {
+                *dst.add(kk * nr + q0 + i) = *col(i).add(kk);
             }
         }
     }

@@ -2,8 +2,8 @@
 //! the tensors' memory, each one pass that fuses what libtorch's operators would do in
 //! several (`group_mlp.rs` calls them between its matrix products): the wide layers' bias
 //! and ReLU epilogue, the narrow heads (one or two outputs: the critics' Q, the actor's
-//! mean and log-std) forward and backward, the ReLU backward with the bias gradient of the
-//! layer below, and the Polyak average of the target critics.
+//! mean and log-std) forward and backward, and the ReLU backward with the bias gradient of the
+//! layer below.
 //!
 //! Every kernel works group by group (a group is one agent's, or one critic's, network),
 //! each sum in one order its code fixes, plain f32 arithmetic; the groups are shared out
@@ -143,11 +143,88 @@ fn dot(x: &[f32], y: &[f32]) -> f32 {
     ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7])) + tail
 }
 
-/// `sums[j] += row[j]` for every row of `rows` (rows of `sums.len()` values).
+/// Rows at a time in [`dot_rows`].
+const ROWS: usize = 8;
+
+/// [`dot`] of [`ROWS`] rows (`width` apart from `x`) with `y`, each row's sum in exactly
+/// [`dot`]'s order (so the same bits: lane `k` of a row's vector is `dot`'s `acc[k]`), the
+/// rows interleaved: one row's sum is a chain of dependent adds, eight of them keep the
+/// adder busy (one row at a time ran at a quarter of its rate).
+///
+/// # Safety
+/// The CPU has AVX; `x` covers `ROWS` rows of `width >= y.len()` values.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+unsafe fn dots_avx(x: *const f32, width: usize, y: &[f32]) -> [f32; ROWS] {
+    use std::arch::x86_64::*;
+    let n = y.len();
+    let whole = n - n % 8;
+    let mut acc = [_mm256_setzero_ps(); ROWS];
+    for c in (0..whole).step_by(8) {
+        let yc = _mm256_loadu_ps(y.as_ptr().add(c));
+        for (r, acc) in acc.iter_mut().enumerate() {
+            let xc = _mm256_loadu_ps(x.add(r * width + c));
+            *acc = _mm256_add_ps(*acc, _mm256_mul_ps(xc, yc));
+        }
+    }
+    let mut out = [0f32; ROWS];
+    for (r, (o, acc)) in out.iter_mut().zip(&acc).enumerate() {
+        let mut l = [0f32; 8];
+        _mm256_storeu_ps(l.as_mut_ptr(), *acc);
+        let mut tail = 0f32;
+        for (c, &y) in y.iter().enumerate().skip(whole) {
+            tail += *x.add(r * width + c) * y;
+        }
+        *o = ((l[0] + l[4]) + (l[1] + l[5])) + ((l[2] + l[6]) + (l[3] + l[7])) + tail;
+    }
+    out
+}
+
+/// `out[r * stride] = dot(row r of a, y)` for the rows of `a` (rows of `y.len()` values),
+/// [`ROWS`] at a time where the CPU has AVX.
+#[inline(always)]
+fn dot_rows(out: &mut [f32], stride: usize, a: &[f32], y: &[f32]) {
+    let width = y.len();
+    let rows = a.len() / width;
+    let mut r = 0;
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx") {
+        while r + ROWS <= rows {
+            // SAFETY: AVX checked; rows r..r + ROWS are inside `a`.
+            let v = unsafe { dots_avx(a.as_ptr().add(r * width), width, y) };
+            for (i, v) in v.into_iter().enumerate() {
+                out[(r + i) * stride] = v;
+            }
+            r += ROWS;
+        }
+    }
+    while r < rows {
+        out[r * stride] = dot(&a[r * width..(r + 1) * width], y);
+        r += 1;
+    }
+}
+
+/// `sums[j] += row[j]` for every row of `rows` (rows of `sums.len()` values), in row order,
+/// a strip of 32 columns at a time held in registers over all rows (the same sums, without
+/// a load and a store of `sums` per row).
 #[inline(always)]
 fn add_rows(sums: &mut [f32], rows: &[f32]) {
-    for row in rows.chunks_exact(sums.len()) {
-        for (s, &v) in sums.iter_mut().zip(row) {
+    const STRIP: usize = 32;
+    let width = sums.len();
+    let mut c0 = 0;
+    while c0 + STRIP <= width {
+        let mut acc: [f32; STRIP] = sums[c0..c0 + STRIP].try_into().expect("a strip");
+        for row in rows.chunks_exact(width) {
+            let r: &[f32; STRIP] = row[c0..c0 + STRIP].try_into().expect("a strip");
+            for (s, &v) in acc.iter_mut().zip(r) {
+                *s += v;
+            }
+        }
+        sums[c0..c0 + STRIP].copy_from_slice(&acc);
+        c0 += STRIP;
+    }
+    for row in rows.chunks_exact(width) {
+        for (s, &v) in sums[c0..].iter_mut().zip(&row[c0..]) {
             *s += v;
         }
     }
@@ -188,16 +265,20 @@ pub(crate) fn add_bias_relu(z: &mut Tensor, bias: &Tensor, relu: bool) {
 
 kernel! {
     /// `y[g, b, o] = bias[g, o] + sum_i a[g, b, i] w[g, i, o]`, with `w`'s columns
-    /// transposed into `wt [G, O, I]`.
+    /// transposed into `wt [G, O, I]`; [`ROWS`] rows of `a` at a time.
     fn head_forward_k(y: &mut [f32], a: &[f32], wt: &[f32], bias: &[f32], groups: usize, o: usize) {
         let inputs = wt.len() / (groups * o);
         let per = a.len() / groups;
+        let batch = per / inputs;
         for g in 0..groups {
             let a = &a[g * per..(g + 1) * per];
-            for (b, row) in a.chunks_exact(inputs).enumerate() {
-                for col in 0..o {
-                    let w = &wt[(g * o + col) * inputs..(g * o + col + 1) * inputs];
-                    y[(g * (per / inputs) + b) * o + col] = bias[g * o + col] + dot(row, w);
+            let y = &mut y[g * batch * o..(g + 1) * batch * o];
+            for col in 0..o {
+                let w = &wt[(g * o + col) * inputs..(g * o + col + 1) * inputs];
+                dot_rows(&mut y[col..], o, a, w);
+                let bias = bias[g * o + col];
+                for v in y[col..].iter_mut().step_by(o) {
+                    *v += bias;
                 }
             }
         }
@@ -226,10 +307,118 @@ pub(crate) fn head_forward(a: &Tensor, w: &Tensor, bias: &Tensor) -> Tensor {
     y
 }
 
+/// Columns of `a` at a time in [`head_backward_strips`]: one row of a strip is a cache line.
+const STRIP: usize = 16;
+/// Rows of `a` at a time in [`head_backward_strips`]: a block (16 KB of 256-wide rows) stays
+/// in L1 while its strips are passed over.
+const ROW_BLOCK: usize = 16;
+
+/// [`head_backward_k`] for one group and `O` (1 or 2) outputs, blocks of [`ROW_BLOCK`] rows,
+/// each in strips of [`STRIP`] input columns (the last ones one by one): `below`, and with
+/// `weight_grads` the weight gradients and `below`'s batch sums, held in registers over a
+/// block (`dwt` and `below_bias` start at zero). Every element is the same sum, in batch
+/// order, as one row at a time gives; only the loops are exchanged.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn head_backward_strips<const O: usize>(
+    below: &mut [f32],
+    dwt: &mut [f32],
+    below_bias: &mut [f32],
+    a: &[f32],
+    wt: &[f32],
+    dy: &[f32],
+    inputs: usize,
+    weight_grads: bool,
+) {
+    let whole = inputs - inputs % STRIP;
+    let batch = a.len() / inputs;
+    let mut out = Strips {
+        below,
+        dwt,
+        below_bias,
+        a,
+        wt,
+        dy,
+        inputs,
+        weight_grads,
+    };
+    for b0 in (0..batch).step_by(ROW_BLOCK) {
+        let rows = b0..batch.min(b0 + ROW_BLOCK);
+        for i0 in (0..whole).step_by(STRIP) {
+            out.strip::<O, STRIP>(i0, rows.clone());
+        }
+        for i0 in whole..inputs {
+            out.strip::<O, 1>(i0, rows.clone());
+        }
+    }
+}
+
+/// What [`head_backward_strips`] reads and writes for one group.
+struct Strips<'a> {
+    below: &'a mut [f32],
+    dwt: &'a mut [f32],
+    below_bias: &'a mut [f32],
+    a: &'a [f32],
+    wt: &'a [f32],
+    dy: &'a [f32],
+    inputs: usize,
+    weight_grads: bool,
+}
+
+impl Strips<'_> {
+    /// Input columns `i0..i0 + W` of batch rows `rows`.
+    #[inline(always)]
+    fn strip<const O: usize, const W: usize>(&mut self, i0: usize, rows: Range<usize>) {
+        let inputs = self.inputs;
+        let wv: [[f32; W]; O] = std::array::from_fn(|col| {
+            let r = col * inputs + i0;
+            self.wt[r..r + W].try_into().expect("a strip")
+        });
+        let (mut dw, mut bb) = ([[0f32; W]; O], [0f32; W]);
+        if self.weight_grads {
+            for (col, dw) in dw.iter_mut().enumerate() {
+                let r = col * inputs + i0;
+                *dw = self.dwt[r..r + W].try_into().expect("a strip");
+            }
+            bb = self.below_bias[i0..i0 + W].try_into().expect("a strip");
+        }
+        for b in rows {
+            let r = b * inputs + i0;
+            let d: [f32; O] = std::array::from_fn(|col| self.dy[b * O + col]);
+            let x: &[f32; W] = self.a[r..r + W].try_into().expect("a strip");
+            let mut v = [0f32; W];
+            for j in 0..W {
+                let mut s = d[0] * wv[0][j];
+                for col in 1..O {
+                    s += d[col] * wv[col][j];
+                }
+                v[j] = if x[j] > 0.0 { s } else { 0.0 };
+            }
+            self.below[r..r + W].copy_from_slice(&v);
+            if self.weight_grads {
+                for col in 0..O {
+                    for j in 0..W {
+                        dw[col][j] += x[j] * d[col];
+                    }
+                }
+                for j in 0..W {
+                    bb[j] += v[j];
+                }
+            }
+        }
+        if self.weight_grads {
+            for (col, dw) in dw.iter().enumerate() {
+                self.dwt[col * inputs + i0..col * inputs + i0 + W].copy_from_slice(dw);
+            }
+            self.below_bias[i0..i0 + W].copy_from_slice(&bb);
+        }
+    }
+}
+
 kernel! {
     /// The head backward's passes, group by group: `below = (dy w^T) * (a > 0)`, and with
     /// weight gradients `dwt [G, O, I] = sum_b dy^T a`, `db = sum_b dy`, `below_bias = sum_b
-    /// below` (the slices are empty without them).
+    /// below` (the slices are empty without them); every sum over the batch in batch order.
     fn head_backward_k(
         below: &mut [f32],
         dwt: &mut [f32],
@@ -245,44 +434,51 @@ kernel! {
         let batch = a.len() / (groups * inputs);
         let weight_grads = !dwt.is_empty();
         for g in 0..groups {
+            let per = batch * inputs;
+            let (bl, aa) = (&mut below[g * per..(g + 1) * per], &a[g * per..(g + 1) * per]);
             let wt = &wt[g * o * inputs..(g + 1) * o * inputs];
-            for b in 0..batch {
-                let r = (g * batch + b) * inputs;
-                let (row, out) = (&a[r..r + inputs], &mut below[r..r + inputs]);
-                let d = &dy[(g * batch + b) * o..(g * batch + b + 1) * o];
-                let w0 = &wt[..inputs];
-                if o == 1 {
-                    let d0 = d[0];
-                    for ((out, &x), &w0) in out.iter_mut().zip(row).zip(w0) {
-                        let v = d0 * w0;
-                        *out = if x > 0.0 { v } else { 0.0 };
-                    }
-                } else if o == 2 {
-                    let (d0, d1, w1) = (d[0], d[1], &wt[inputs..2 * inputs]);
-                    for (((out, &x), &w0), &w1) in out.iter_mut().zip(row).zip(w0).zip(w1) {
-                        let v = d0 * w0 + d1 * w1;
-                        *out = if x > 0.0 { v } else { 0.0 };
-                    }
-                } else {
-                    for (i, (out, &x)) in out.iter_mut().zip(row).enumerate() {
-                        let mut v = d[0] * w0[i];
-                        for col in 1..o {
-                            v += d[col] * wt[col * inputs + i];
+            let dy = &dy[g * batch * o..(g + 1) * batch * o];
+            let (dw, bb): (&mut [f32], &mut [f32]) = if weight_grads {
+                (
+                    &mut dwt[g * o * inputs..(g + 1) * o * inputs],
+                    &mut below_bias[g * inputs..(g + 1) * inputs],
+                )
+            } else {
+                (&mut [], &mut [])
+            };
+            match o {
+                1 => head_backward_strips::<1>(bl, dw, bb, aa, wt, dy, inputs, weight_grads),
+                2 => head_backward_strips::<2>(bl, dw, bb, aa, wt, dy, inputs, weight_grads),
+                _ => {
+                    for b in 0..batch {
+                        let r = b * inputs;
+                        let (row, out) = (&aa[r..r + inputs], &mut bl[r..r + inputs]);
+                        let d = &dy[b * o..(b + 1) * o];
+                        for (i, (out, &x)) in out.iter_mut().zip(row).enumerate() {
+                            let mut v = d[0] * wt[i];
+                            for col in 1..o {
+                                v += d[col] * wt[col * inputs + i];
+                            }
+                            *out = if x > 0.0 { v } else { 0.0 };
                         }
-                        *out = if x > 0.0 { v } else { 0.0 };
+                        if weight_grads {
+                            for col in 0..o {
+                                let dw = &mut dw[col * inputs..(col + 1) * inputs];
+                                for (s, &x) in dw.iter_mut().zip(row) {
+                                    *s += x * d[col];
+                                }
+                            }
+                            for (s, &v) in bb.iter_mut().zip(out.iter()) {
+                                *s += v;
+                            }
+                        }
                     }
                 }
-                if weight_grads {
+            }
+            if weight_grads {
+                for b in 0..batch {
                     for col in 0..o {
-                        db[g * o + col] += d[col];
-                        let dw = &mut dwt[(g * o + col) * inputs..(g * o + col + 1) * inputs];
-                        for (s, &x) in dw.iter_mut().zip(row) {
-                            *s += x * d[col];
-                        }
-                    }
-                    let sums = &mut below_bias[g * inputs..(g + 1) * inputs];
-                    for (s, &v) in sums.iter_mut().zip(out.iter()) {
-                        *s += v;
+                        db[g * o + col] += dy[b * o + col];
                     }
                 }
             }
@@ -438,16 +634,14 @@ pub(crate) fn batch_sums(d: &Tensor) -> Tensor {
 }
 
 kernel! {
-    /// `out[g, b] = sum_j dz[g, b, j] wrow[g, j]`.
+    /// `out[g, b] = sum_j dz[g, b, j] wrow[g, j]`, [`ROWS`] rows at a time.
     fn input_column_grad_k(out: &mut [f32], dz: &[f32], wrow: &[f32], groups: usize) {
         let width = wrow.len() / groups;
         let batch = out.len() / groups;
         for g in 0..groups {
             let w = &wrow[g * width..(g + 1) * width];
-            for b in 0..batch {
-                let r = (g * batch + b) * width;
-                out[g * batch + b] = dot(&dz[r..r + width], w);
-            }
+            let dz = &dz[g * batch * width..(g + 1) * batch * width];
+            dot_rows(&mut out[g * batch..(g + 1) * batch], 1, dz, w);
         }
     }
 }
@@ -474,31 +668,6 @@ pub(crate) fn input_column_grad(dz: &Tensor, w: &Tensor, col: usize) -> Tensor {
         );
     });
     out
-}
-
-kernel! {
-    /// `t <- t + tau (s - t)`.
-    fn polyak_k(t: &mut [f32], s: &[f32], tau: f32) {
-        for (t, &s) in t.iter_mut().zip(s) {
-            *t += tau * (s - *t);
-        }
-    }
-}
-
-/// Polyak averaging in place: `target <- target + tau (source - target)` (PyTorch's
-/// `lerp_` below weight 0.5), for tensors of one shape.
-pub(crate) fn polyak(target: &mut Tensor, source: &Tensor, tau: f64) {
-    assert_eq!(target.size(), source.size());
-    let rs = Read::new(source);
-    // SAFETY: a target network's parameter, which only the Polyak step writes.
-    let (t, src) = (unsafe { data_mut(target) }, rs.data());
-    let len = t.len();
-    let t = Pieces::new(t);
-    on_team(torch_threads(), &|i, n| {
-        let r = share(len, i, n);
-        // SAFETY: each thread writes its own share.
-        polyak_k(unsafe { t.range(r.clone()) }, &src[r], tau as f32);
-    });
 }
 
 /// `[G, M, N]`: the Rust products `start + a b` (then `finish`) of `a` and `b` in the given

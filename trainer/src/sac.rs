@@ -136,6 +136,18 @@ fn pick(a: &Tensor, b: &Tensor, smaller: bool) -> Tensor {
     chosen.to_kind(Kind::Float) + a.eq_tensor(b).to_kind(Kind::Float) * 0.5
 }
 
+/// The gradient at `log_alpha [N, 1, 1]` of CleanRL's entropy-coefficient loss, `-alpha (log
+/// pi + target entropy)` averaged over the batch and summed over agents, for `logp [N, B,
+/// 1]`: `-alpha mean_b(log pi + target entropy)`, with autograd's operations in autograd's
+/// order (the mean's backward `1 / B`, the product's summed over the batch, the negation,
+/// the exponential's), so the same bits without building its graph
+/// (`the_entropy_gradient_is_autograds`).
+fn alpha_loss_grad(log_alpha: &Tensor, logp: &Tensor, target_entropy: f64) -> Tensor {
+    let batch = logp.size()[1];
+    let per_sample = (logp + target_entropy) * (1.0 / batch as f64);
+    -per_sample.sum_dim_intlist([1i64].as_slice(), true, Kind::Float) * log_alpha.exp()
+}
+
 /// A `[N, B, 1]` standard normal draw from torch's global generator.
 fn standard_normal(agents: i64, batch: i64) -> Tensor {
     Tensor::randn([agents, batch, 1], (Kind::Float, tch::Device::Cpu))
@@ -477,7 +489,17 @@ impl Agents {
             .mean_dim([2i64, 3].as_slice(), false, Kind::Float);
         let d_q = (error * (2.0 / batch as f64)).view([n * k, batch, 1]);
         let grads = self.critics.backward(&trace, &d_q, true, None);
-        self.critic_opt.step(flatten(grads.params));
+        // Polyak-averaged targets, target <- tau source + (1 - tau) target, in the critic
+        // optimiser's pass (the actor and entropy steps below do not read them).
+        let mut targets = Vec::new();
+        if self.updates % self.cfg.target_network_frequency.max(1) as i64 == 0 {
+            for l in &self.critics_target.layers {
+                targets.push(l.w.shallow_clone());
+                targets.push(l.b.shallow_clone());
+            }
+        }
+        self.critic_opt
+            .step_averaging(flatten(grads.params), &mut targets, self.cfg.tau);
         let mut losses = Losses {
             q_loss: mse.narrow(1, 0, 2).mean(Kind::Float).double_value(&[]),
             actor_loss: 0.0,
@@ -504,28 +526,16 @@ impl Agents {
                         .actors
                         .sample_with(&b.obs, &standard_normal(n, batch))
                         .1;
-                    let alpha_loss = (-self.log_alpha.exp() * (logp + self.target_entropy))
-                        .mean_dim([1i64, 2].as_slice(), false, Kind::Float)
-                        .sum(Kind::Float);
-                    opt.backward_step(&alpha_loss);
+                    opt.step(vec![alpha_loss_grad(
+                        &self.log_alpha,
+                        &logp,
+                        self.target_entropy,
+                    )]);
                 }
             }
             losses.alpha = self.alpha(0);
         }
 
-        // Polyak-averaged targets: target <- tau source + (1 - tau) target.
-        if self.updates % self.cfg.target_network_frequency.max(1) as i64 == 0 {
-            let tau = self.cfg.tau;
-            for (t, s) in self
-                .critics_target
-                .layers
-                .iter_mut()
-                .zip(&self.critics.layers)
-            {
-                crate::group_kernels::polyak(&mut t.w, &s.w, tau);
-                crate::group_kernels::polyak(&mut t.b, &s.b, tau);
-            }
-        }
         self.updates += 1;
         losses
     }
@@ -622,6 +632,29 @@ impl Agents {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// [`alpha_loss_grad`] gives autograd's gradient of the entropy loss bit for bit.
+    #[test]
+    fn the_entropy_gradient_is_autograds() {
+        for (n, batch) in [(3i64, 256i64), (2, 100), (1, 7)] {
+            tch::manual_seed(5);
+            let f = (Kind::Float, tch::Device::Cpu);
+            let log_alpha = (Tensor::randn([n, 1, 1], f) * 0.5).set_requires_grad(true);
+            let logp = Tensor::randn([n, batch, 1], f) * 2.0;
+            let loss = (-log_alpha.exp() * (&logp + -1.0))
+                .mean_dim([1i64, 2].as_slice(), false, Kind::Float)
+                .sum(Kind::Float);
+            let reference = Tensor::run_backward(&[loss], &[&log_alpha], false, false);
+            let ours = tch::no_grad(|| alpha_loss_grad(&log_alpha, &logp, -1.0));
+            let bits = |t: &Tensor| {
+                let mut v = vec![0f32; t.numel()];
+                let len = v.len();
+                t.contiguous().view([-1]).copy_data(&mut v, len);
+                v.into_iter().map(f32::to_bits).collect::<Vec<_>>()
+            };
+            assert_eq!(bits(&ours), bits(&reference[0]), "N {n}, B {batch}");
+        }
+    }
 
     /// The actor loss's gradients taken by hand ([`Agents::actor_grads`]) against autograd's
     /// of the same loss written with libtorch's operators (CleanRL's actor loss), with and

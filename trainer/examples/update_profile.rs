@@ -18,7 +18,7 @@ struct Args {
     /// libtorch threads.
     #[arg(long, default_value_t = 1)]
     threads: i32,
-    /// Updates per timing (three timings, the median is printed).
+    /// Updates per timing (five timings, the median is printed).
     #[arg(long, default_value_t = 200)]
     updates: usize,
     /// With a twin cost critic per agent (the Lagrangian method).
@@ -31,15 +31,23 @@ fn main() -> anyhow::Result<()> {
     wakesteer_trainer::keep_freed_tensors_in_the_heap();
     let args = Args::parse();
     let (cfg, _) = wakesteer_trainer::config::Config::load(&args.config)?;
-    let s = wakesteer_trainer::bench::update_secs(
+    // The Rust products' 256^3 rate with the same threads, measured in turn with the
+    // update's timings (what `trainer bench` reports the update against).
+    let threads = args.threads.max(1) as usize;
+    let mut rate = || {
+        vec![wakesteer_trainer::gemm_rate::rust_gemm_gflops(
+            256, threads, 0.3,
+        )]
+    };
+    let (s, rates) = wakesteer_trainer::bench::update_secs_between(
         &cfg,
         args.cost_critics,
         args.threads,
         args.updates,
-        3,
+        5,
+        &mut rate,
     )?;
-    // The issue-19 ratio in the same process: GEMM FLOPs over the time, against the Rust
-    // products' 256^3 rate with the same threads (what `trainer bench` reports).
+    // The issue-19 ratio: GEMM FLOPs over the time, against that rate.
     let flops = wakesteer_trainer::gemm_rate::sac_update_flops(
         wakesteer_export::runtime::OBS_DIM as i64,
         cfg.sac.hidden,
@@ -49,7 +57,7 @@ fn main() -> anyhow::Result<()> {
     )
     .total(false) as f64
         * cfg.env.n_turbines as f64;
-    let rate = wakesteer_trainer::gemm_rate::rust_gemm_gflops(256, args.threads as usize, 1.0);
+    let rate = rates[0];
     println!(
         "{:.3} ms per update of all {} agents ({} libtorch thread(s)): {:.1} GFLOP/s, {:.0} % of \
          the Rust 256^3 rate ({:.1} GFLOP/s)",

@@ -175,6 +175,31 @@ pub fn update_secs(
     updates: usize,
     repeats: usize,
 ) -> Result<f64> {
+    let mut nothing = || Vec::new();
+    Ok(update_secs_between(
+        cfg,
+        cost_critics,
+        torch_threads,
+        updates,
+        repeats,
+        &mut nothing,
+    )?
+    .0)
+}
+
+/// [`update_secs`], with `between()` measured before each timing, in turn with it, and the
+/// median of each value it returns: what is compared with the update (a GEMM rate) then
+/// reads the same minutes of a host whose speed drifts (the Rust 256^3 rate read 106-166
+/// GFLOP/s in different minutes of one day here). `between` may change libtorch's thread
+/// count if it restores it.
+pub fn update_secs_between(
+    cfg: &Config,
+    cost_critics: bool,
+    torch_threads: i32,
+    updates: usize,
+    repeats: usize,
+    between: &mut dyn FnMut() -> Vec<f64>,
+) -> Result<(f64, Vec<f64>)> {
     use crate::sac::Agents;
     use tch::{Kind, Tensor};
     let previous = tch::get_num_threads();
@@ -197,8 +222,15 @@ pub fn update_secs(
     for _ in 0..updates.clamp(2, 20) {
         agents.update(&batch, 0.5);
     }
+    let mut others: Vec<Vec<f64>> = Vec::new();
     let mut times: Vec<f64> = (0..repeats.max(1))
         .map(|_| {
+            for (i, v) in between().into_iter().enumerate() {
+                if others.len() <= i {
+                    others.push(Vec::new());
+                }
+                others[i].push(v);
+            }
             let t = std::time::Instant::now();
             for _ in 0..updates.max(1) {
                 agents.update(&batch, 0.5);
@@ -207,8 +239,11 @@ pub fn update_secs(
         })
         .collect();
     tch::set_num_threads(previous);
-    times.sort_by(f64::total_cmp);
-    Ok(times[times.len() / 2])
+    let median = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    Ok((median(&mut times), others.iter_mut().map(median).collect()))
 }
 
 /// What to measure.
@@ -244,8 +279,8 @@ pub struct UpdateCost {
     pub flops_per_agent: u64,
     /// Agents.
     pub agents: usize,
-    /// The 256^3 GEMM rate of MKL (through libtorch) with the same threads, measured in the
-    /// same run, GFLOP/s.
+    /// The 256^3 GEMM rate of MKL (through libtorch) with the same threads, measured in turn
+    /// with this update's timings (median), GFLOP/s.
     pub gemm_gflops: f64,
     /// The same for the Rust products (`fma_gemm.rs`), GFLOP/s.
     pub rust_gemm_gflops: f64,
@@ -336,14 +371,15 @@ pub fn run(opts: &BenchOptions) -> Result<BenchReport> {
     }
     let mut updates = Vec::new();
     for &t in &thread_counts {
-        let gemm = gemm_gflops(256, t, 1.0);
-        let rust_gemm = rust_gemm_gflops(256, t, 1.0);
-        // The Rust products with 2 and 4 critics, then MKL's with 2 (what they replaced).
+        // The Rust products with 2 and 4 critics, then MKL's with 2 (what they replaced);
+        // both 256^3 rates measured in turn with each (`update_secs_between`).
         for (critics, rust) in [(2usize, true), (4, true), (2, false)] {
             crate::group_mlp::set_rust_products(rust);
-            let secs = update_secs(&cfg, critics == 4, t as i32, 20, 5);
+            let mut rates = || vec![gemm_gflops(256, t, 0.3), rust_gemm_gflops(256, t, 0.3)];
+            let measured = update_secs_between(&cfg, critics == 4, t as i32, 20, 7, &mut rates);
             crate::group_mlp::set_rust_products(rust_default);
-            let secs = secs?;
+            let (secs, rates) = measured?;
+            let (gemm, rust_gemm) = (rates[0], rates[1]);
             let f = sac_update_flops(
                 wakesteer_export::runtime::OBS_DIM as i64,
                 cfg.sac.hidden,
@@ -496,7 +532,7 @@ impl fmt::Display for BenchReport {
                 rates_shown.push(u.threads);
                 writeln!(
                     f,
-                    "  256^3 GEMM rate, {} thread(s): Rust products (fma_gemm, {:?}) {:.1} GFLOP/s, MKL through libtorch {:.1} GFLOP/s ({:.2}x)",
+                    "  256^3 GEMM rate, {} thread(s), in turn with the next update's timings: Rust products (fma_gemm, {:?}) {:.1} GFLOP/s, MKL through libtorch {:.1} GFLOP/s ({:.2}x)",
                     u.threads,
                     crate::fma_gemm::best_path(),
                     u.rust_gemm_gflops,
@@ -514,7 +550,7 @@ impl fmt::Display for BenchReport {
             });
             writeln!(
                 f,
-                "  update, {} critics per agent, {} thread(s), {} products: {:.2} ms for all {} agents = {:.2} ms per agent; {:.3} GFLOP per agent -> {:.1} GFLOP/s = {:.0} % of the 256^3 GEMM rate of those products ({:.1} GFLOP/s, same threads, same run){}{}",
+                "  update, {} critics per agent, {} thread(s), {} products: {:.2} ms for all {} agents = {:.2} ms per agent; {:.3} GFLOP per agent -> {:.1} GFLOP/s = {:.0} % of the 256^3 GEMM rate of those products ({:.1} GFLOP/s, same threads, measured in turn with it){}{}",
                 u.critics,
                 u.threads,
                 if u.rust_products { "Rust" } else { "MKL" },

@@ -213,19 +213,33 @@ pub fn rust_gemm_gflops(n: usize, threads: usize, min_secs: f64) -> f64 {
     );
     let previous = tch::get_num_threads();
     tch::set_num_threads(threads as i32);
-    let a: Vec<f32> = (0..n * n)
-        .map(|i| ((i * 7919) % 1000) as f32 / 1000.0)
-        .collect();
-    let b: Vec<f32> = (0..n * n)
-        .map(|i| ((i * 104_729) % 1000) as f32 / 1000.0)
-        .collect();
-    let mut c = vec![0f32; n * n];
+    // Each matrix at a 64-byte boundary, as libtorch places the update's tensors: B is read
+    // in place, and with its rows across cache lines (a `Vec`'s 16-byte alignment, by the
+    // allocator's chance) this product ran 10-40 % slower here, which made the rate, and
+    // every efficiency against it, depend on where the allocator put B.
+    let (mut ab, mut bb, mut cb) = (
+        vec![0f32; n * n + 16],
+        vec![0f32; n * n + 16],
+        vec![0f32; n * n + 16],
+    );
+    let (a, b, c) = (
+        at_cache_line(&mut ab, n * n),
+        at_cache_line(&mut bb, n * n),
+        at_cache_line(&mut cb, n * n),
+    );
+    for (i, v) in a.iter_mut().enumerate() {
+        *v = ((i * 7919) % 1000) as f32 / 1000.0;
+    }
+    for (i, v) in b.iter_mut().enumerate() {
+        *v = ((i * 104_729) % 1000) as f32 / 1000.0;
+    }
+    let (a, b) = (&*a, &*b);
     let product = || {
         group_gemm(
-            &mut c,
-            &a,
+            c,
+            a,
             Layout::RowMajor,
-            &b,
+            b,
             Layout::RowMajor,
             (1, n, n, n),
             Start::Zero,
@@ -235,6 +249,12 @@ pub fn rust_gemm_gflops(n: usize, threads: usize, min_secs: f64) -> f64 {
     let rate = median_rate(2.0 * (n as f64).powi(3), min_secs, product);
     tch::set_num_threads(previous);
     rate
+}
+
+/// `len` floats of `v` (which holds at least `len + 16`) starting at a 64-byte boundary.
+fn at_cache_line(v: &mut [f32], len: usize) -> &mut [f32] {
+    let off = v.as_ptr().align_offset(64).min(16);
+    &mut v[off..off + len]
 }
 
 /// What `scripts/bench_sac_pytorch.py` measured: the CleanRL-style PyTorch SAC update of the

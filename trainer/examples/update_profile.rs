@@ -4,8 +4,12 @@
 //! ```text
 //! source scripts/libtorch-env.sh
 //! cargo build --release -p wakesteer-trainer --example update_profile
-//! GOMP_SPINCOUNT=20000 target/release/examples/update_profile --threads 1 --updates 200
+//! GOMP_SPINCOUNT=20000 target/release/examples/update_profile --threads 1 --updates 200 --no-rate
 //! ```
+//!
+//! Without `--no-rate` it also measures the Rust products' 256^3 rate before each timing and
+//! prints the update's efficiency against it (what `trainer bench` reports); under `perf`
+//! that product would be counted in the tile's share, hence the flag.
 
 use clap::Parser;
 use std::path::PathBuf;
@@ -24,6 +28,9 @@ struct Args {
     /// With a twin cost critic per agent (the Lagrangian method).
     #[arg(long)]
     cost_critics: bool,
+    /// Time the update alone, without the 256^3 rate between the timings (for `perf`).
+    #[arg(long)]
+    no_rate: bool,
 }
 
 fn main() -> anyhow::Result<()> {
@@ -34,10 +41,15 @@ fn main() -> anyhow::Result<()> {
     // The Rust products' 256^3 rate with the same threads, measured in turn with the
     // update's timings (what `trainer bench` reports the update against).
     let threads = args.threads.max(1) as usize;
+    let no_rate = args.no_rate;
     let mut rate = || {
-        vec![wakesteer_trainer::gemm_rate::rust_gemm_gflops(
-            256, threads, 0.3,
-        )]
+        if no_rate {
+            Vec::new()
+        } else {
+            vec![wakesteer_trainer::gemm_rate::rust_gemm_gflops(
+                256, threads, 0.3,
+            )]
+        }
     };
     let (s, rates) = wakesteer_trainer::bench::update_secs_between(
         &cfg,
@@ -57,7 +69,16 @@ fn main() -> anyhow::Result<()> {
     )
     .total(false) as f64
         * cfg.env.n_turbines as f64;
-    let rate = rates[0];
+    let Some(&rate) = rates.first() else {
+        println!(
+            "{:.3} ms per update of all {} agents ({} libtorch thread(s)): {:.1} GFLOP/s",
+            s * 1e3,
+            cfg.env.n_turbines,
+            args.threads,
+            flops / s / 1e9
+        );
+        return Ok(());
+    };
     println!(
         "{:.3} ms per update of all {} agents ({} libtorch thread(s)): {:.1} GFLOP/s, {:.0} % of \
          the Rust 256^3 rate ({:.1} GFLOP/s)",

@@ -755,3 +755,148 @@ pub(crate) fn input_grad_masked(dz: &Tensor, w: &Tensor, a: &Tensor) -> Tensor {
         mask,
     )
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Values with ReLU zeros, negatives and a spread of magnitudes.
+    fn data(len: usize, seed: u64) -> Vec<f32> {
+        let mut s = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (0..len)
+            .map(|i| {
+                s = s
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                let u = ((s >> 40) as f32 / (1u64 << 24) as f32) - 0.5;
+                if i % 7 == 3 {
+                    0.0
+                } else {
+                    u * (1.0 + (i % 5) as f32)
+                }
+            })
+            .collect()
+    }
+
+    fn bits(v: &[f32]) -> Vec<u32> {
+        v.iter().map(|x| x.to_bits()).collect()
+    }
+
+    /// The interleaved heads' forward and action column give `dot`'s bits row by row, for
+    /// widths and batches that are and are not multiples of the interleave and lane counts.
+    #[test]
+    fn interleaved_dots_are_dot_row_by_row() {
+        for (groups, batch, inputs, o) in
+            [(2, 21, 37, 1), (3, 16, 32, 2), (1, 9, 8, 2), (2, 5, 3, 1)]
+        {
+            let a = data(groups * batch * inputs, 1);
+            let wt = data(groups * o * inputs, 2);
+            let bias = data(groups * o, 3);
+            let mut y = vec![0f32; groups * batch * o];
+            head_forward_k(&mut y, &a, &wt, &bias, groups, o);
+            let mut want = vec![0f32; y.len()];
+            for g in 0..groups {
+                for b in 0..batch {
+                    let row = &a[(g * batch + b) * inputs..(g * batch + b + 1) * inputs];
+                    for col in 0..o {
+                        let w = &wt[(g * o + col) * inputs..(g * o + col + 1) * inputs];
+                        want[(g * batch + b) * o + col] = bias[g * o + col] + dot(row, w);
+                    }
+                }
+            }
+            assert_eq!(
+                bits(&y),
+                bits(&want),
+                "head forward {groups} x {batch} x {inputs} x {o}"
+            );
+            let mut col = vec![0f32; groups * batch];
+            let wrow = data(groups * inputs, 4);
+            input_column_grad_k(&mut col, &a, &wrow, groups);
+            for g in 0..groups {
+                for b in 0..batch {
+                    let row = &a[(g * batch + b) * inputs..(g * batch + b + 1) * inputs];
+                    let w = &wrow[g * inputs..(g + 1) * inputs];
+                    assert_eq!(col[g * batch + b].to_bits(), dot(row, w).to_bits());
+                }
+            }
+        }
+    }
+
+    /// The head backward in row blocks and register strips gives the bits of the plain
+    /// loop (one row at a time, every sum in batch order), with and without weight gradients,
+    /// for shapes with a remainder of rows and of columns.
+    #[test]
+    fn head_backward_strips_are_the_row_loop() {
+        for (groups, batch, inputs, o) in [(2, 37, 41, 1), (3, 16, 32, 2), (1, 7, 5, 2)] {
+            let a = data(groups * batch * inputs, 5);
+            let wt = data(groups * o * inputs, 6);
+            let dy = data(groups * batch * o, 7);
+            for weight_grads in [true, false] {
+                let sized = |n: usize| if weight_grads { n } else { 0 };
+                let mut below = vec![0f32; groups * batch * inputs];
+                let mut dwt = vec![0f32; sized(groups * o * inputs)];
+                let mut db = vec![0f32; sized(groups * o)];
+                let mut bb = vec![0f32; sized(groups * inputs)];
+                head_backward_k(
+                    &mut below, &mut dwt, &mut db, &mut bb, &a, &wt, &dy, groups, o,
+                );
+                let mut w_below = vec![0f32; below.len()];
+                let (mut w_dwt, mut w_db, mut w_bb) = (
+                    vec![0f32; dwt.len()],
+                    vec![0f32; db.len()],
+                    vec![0f32; bb.len()],
+                );
+                for g in 0..groups {
+                    for b in 0..batch {
+                        let r = (g * batch + b) * inputs;
+                        let d = &dy[(g * batch + b) * o..(g * batch + b + 1) * o];
+                        for i in 0..inputs {
+                            let mut v = d[0] * wt[g * o * inputs + i];
+                            for c in 1..o {
+                                v += d[c] * wt[(g * o + c) * inputs + i];
+                            }
+                            let v = if a[r + i] > 0.0 { v } else { 0.0 };
+                            w_below[r + i] = v;
+                            if weight_grads {
+                                for c in 0..o {
+                                    w_dwt[(g * o + c) * inputs + i] += a[r + i] * d[c];
+                                }
+                                w_bb[g * inputs + i] += v;
+                            }
+                        }
+                        if weight_grads {
+                            for c in 0..o {
+                                w_db[g * o + c] += d[c];
+                            }
+                        }
+                    }
+                }
+                let what =
+                    format!("{groups} x {batch} x {inputs} x {o}, weight grads {weight_grads}");
+                assert_eq!(bits(&below), bits(&w_below), "below, {what}");
+                assert_eq!(bits(&dwt), bits(&w_dwt), "weights, {what}");
+                assert_eq!(bits(&db), bits(&w_db), "bias, {what}");
+                assert_eq!(bits(&bb), bits(&w_bb), "below's sums, {what}");
+            }
+        }
+    }
+
+    /// The batch sums in register strips are the row-order sums.
+    #[test]
+    fn strip_sums_are_row_order_sums() {
+        for (rows, width) in [(9usize, 70usize), (4, 32), (3, 5)] {
+            let d = data(rows * width, 8);
+            let mut sums = vec![0f32; width];
+            add_rows(&mut sums, &d);
+            let mut want = vec![0f32; width];
+            for r in 0..rows {
+                for j in 0..width {
+                    want[j] += d[r * width + j];
+                }
+            }
+            assert_eq!(bits(&sums), bits(&want), "{rows} x {width}");
+        }
+    }
+}

@@ -303,8 +303,8 @@ thread_local! {
         const { std::cell::RefCell::new([Vec::new(), Vec::new(), Vec::new()]) };
 }
 
-/// `len` floats of `v` starting at a 64-byte boundary.
-fn aligned(v: &mut Vec<f32>, len: usize) -> &mut [f32] {
+/// `len` floats of `v` starting at a 64-byte boundary (grown as needed).
+pub(crate) fn aligned(v: &mut Vec<f32>, len: usize) -> &mut [f32] {
     if v.len() < len + 16 {
         v.resize(len + 16, 0.0);
     }

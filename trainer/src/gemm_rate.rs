@@ -206,7 +206,7 @@ fn median_rate(flops: f64, min_secs: f64, mut product: impl FnMut()) -> f64 {
 /// # Panics
 /// If `n` or `threads` is 0 or `min_secs` is not finite.
 pub fn rust_gemm_gflops(n: usize, threads: usize, min_secs: f64) -> f64 {
-    use crate::fma_gemm::{group_gemm, Finish, Layout, Start};
+    use crate::fma_gemm::{aligned, group_gemm, Finish, Layout, Start};
     assert!(
         n > 0 && threads > 0 && min_secs.is_finite(),
         "rust_gemm_gflops({n}, {threads}, {min_secs})"
@@ -217,15 +217,11 @@ pub fn rust_gemm_gflops(n: usize, threads: usize, min_secs: f64) -> f64 {
     // in place, and with its rows across cache lines (a `Vec`'s 16-byte alignment, by the
     // allocator's chance) this product ran 10-40 % slower here, which made the rate, and
     // every efficiency against it, depend on where the allocator put B.
-    let (mut ab, mut bb, mut cb) = (
-        vec![0f32; n * n + 16],
-        vec![0f32; n * n + 16],
-        vec![0f32; n * n + 16],
-    );
+    let (mut ab, mut bb, mut cb) = (Vec::new(), Vec::new(), Vec::new());
     let (a, b, c) = (
-        at_cache_line(&mut ab, n * n),
-        at_cache_line(&mut bb, n * n),
-        at_cache_line(&mut cb, n * n),
+        aligned(&mut ab, n * n),
+        aligned(&mut bb, n * n),
+        aligned(&mut cb, n * n),
     );
     for (i, v) in a.iter_mut().enumerate() {
         *v = ((i * 7919) % 1000) as f32 / 1000.0;
@@ -249,12 +245,6 @@ pub fn rust_gemm_gflops(n: usize, threads: usize, min_secs: f64) -> f64 {
     let rate = median_rate(2.0 * (n as f64).powi(3), min_secs, product);
     tch::set_num_threads(previous);
     rate
-}
-
-/// `len` floats of `v` (which holds at least `len + 16`) starting at a 64-byte boundary.
-fn at_cache_line(v: &mut [f32], len: usize) -> &mut [f32] {
-    let off = v.as_ptr().align_offset(64).min(16);
-    &mut v[off..off + len]
 }
 
 /// What `scripts/bench_sac_pytorch.py` measured: the CleanRL-style PyTorch SAC update of the

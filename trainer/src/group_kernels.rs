@@ -307,53 +307,13 @@ pub(crate) fn head_forward(a: &Tensor, w: &Tensor, bias: &Tensor) -> Tensor {
     y
 }
 
-/// Columns of `a` at a time in [`head_backward_strips`]: one row of a strip is a cache line.
+/// Columns of `a` at a time in [`Strips::run`]: one row of a strip is a cache line.
 const STRIP: usize = 16;
-/// Rows of `a` at a time in [`head_backward_strips`]: a block (16 KB of 256-wide rows) stays
+/// Rows of `a` at a time in [`Strips::run`]: a block (16 KB of 256-wide rows) stays
 /// in L1 while its strips are passed over.
 const ROW_BLOCK: usize = 16;
 
-/// [`head_backward_k`] for one group and `O` (1 or 2) outputs, blocks of [`ROW_BLOCK`] rows,
-/// each in strips of [`STRIP`] input columns (the last ones one by one): `below`, and with
-/// `weight_grads` the weight gradients and `below`'s batch sums, held in registers over a
-/// block (`dwt` and `below_bias` start at zero). Every element is the same sum, in batch
-/// order, as one row at a time gives; only the loops are exchanged.
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn head_backward_strips<const O: usize>(
-    below: &mut [f32],
-    dwt: &mut [f32],
-    below_bias: &mut [f32],
-    a: &[f32],
-    wt: &[f32],
-    dy: &[f32],
-    inputs: usize,
-    weight_grads: bool,
-) {
-    let whole = inputs - inputs % STRIP;
-    let batch = a.len() / inputs;
-    let mut out = Strips {
-        below,
-        dwt,
-        below_bias,
-        a,
-        wt,
-        dy,
-        inputs,
-        weight_grads,
-    };
-    for b0 in (0..batch).step_by(ROW_BLOCK) {
-        let rows = b0..batch.min(b0 + ROW_BLOCK);
-        for i0 in (0..whole).step_by(STRIP) {
-            out.strip::<O, STRIP>(i0, rows.clone());
-        }
-        for i0 in whole..inputs {
-            out.strip::<O, 1>(i0, rows.clone());
-        }
-    }
-}
-
-/// What [`head_backward_strips`] reads and writes for one group.
+/// What [`Strips::run`] reads and writes for one group.
 struct Strips<'a> {
     below: &'a mut [f32],
     dwt: &'a mut [f32],
@@ -366,6 +326,27 @@ struct Strips<'a> {
 }
 
 impl Strips<'_> {
+    /// [`head_backward_k`] for this group and `O` (1 or 2) outputs, blocks of [`ROW_BLOCK`]
+    /// rows, each in strips of [`STRIP`] input columns (the last ones one by one): `below`,
+    /// and with `weight_grads` the weight gradients and `below`'s batch sums, held in
+    /// registers over a block (`dwt` and `below_bias` start at zero). Every element is the
+    /// same sum, in batch order, as one row at a time gives; only the loops are exchanged.
+    #[inline(always)]
+    fn run<const O: usize>(&mut self) {
+        let inputs = self.inputs;
+        let whole = inputs - inputs % STRIP;
+        let batch = self.a.len() / inputs;
+        for b0 in (0..batch).step_by(ROW_BLOCK) {
+            let rows = b0..batch.min(b0 + ROW_BLOCK);
+            for i0 in (0..whole).step_by(STRIP) {
+                self.strip::<O, STRIP>(i0, rows.clone());
+            }
+            for i0 in whole..inputs {
+                self.strip::<O, 1>(i0, rows.clone());
+            }
+        }
+    }
+
     /// Input columns `i0..i0 + W` of batch rows `rows`.
     #[inline(always)]
     fn strip<const O: usize, const W: usize>(&mut self, i0: usize, rows: Range<usize>) {
@@ -447,8 +428,23 @@ kernel! {
                 (&mut [], &mut [])
             };
             match o {
-                1 => head_backward_strips::<1>(bl, dw, bb, aa, wt, dy, inputs, weight_grads),
-                2 => head_backward_strips::<2>(bl, dw, bb, aa, wt, dy, inputs, weight_grads),
+                1 | 2 => {
+                    let mut strips = Strips {
+                        below: bl,
+                        dwt: dw,
+                        below_bias: bb,
+                        a: aa,
+                        wt,
+                        dy,
+                        inputs,
+                        weight_grads,
+                    };
+                    if o == 1 {
+                        strips.run::<1>()
+                    } else {
+                        strips.run::<2>()
+                    }
+                }
                 _ => {
                     for b in 0..batch {
                         let r = b * inputs;

@@ -10,7 +10,8 @@ use crate::config::{Config, DelEstimator};
 use crate::env::{farm_config, FarmEnv};
 use crate::error::{Error, Result};
 use crate::gemm_rate::{
-    gemm_gflops, pytorch_baseline, rust_gemm_gflops, sac_update_flops, PytorchTiming,
+    gemm_gflops, pytorch_baseline, rust_gemm_gflops, rust_grouped_gemm_gflops, sac_update_flops,
+    PytorchTiming,
 };
 use crate::train::{self, PhaseSecs};
 use rand::{Rng, SeedableRng};
@@ -284,6 +285,10 @@ pub struct UpdateCost {
     pub gemm_gflops: f64,
     /// The same for the Rust products (`fma_gemm.rs`), GFLOP/s.
     pub rust_gemm_gflops: f64,
+    /// The Rust products' rate on the critics' grouped shape with operands from L3
+    /// ([`rust_grouped_gemm_gflops`], six groups of 256^3), measured in turn with this
+    /// update's timings (Rust-product updates only), GFLOP/s.
+    pub rust_grouped_gflops: Option<f64>,
     /// Whether the update ran its wide products in Rust (the default) or through MKL.
     pub rust_products: bool,
 }
@@ -375,11 +380,18 @@ pub fn run(opts: &BenchOptions) -> Result<BenchReport> {
         // both 256^3 rates measured in turn with each (`update_secs_between`).
         for (critics, rust) in [(2usize, true), (4, true), (2, false)] {
             crate::group_mlp::set_rust_products(rust);
-            let mut rates = || vec![gemm_gflops(256, t, 0.3), rust_gemm_gflops(256, t, 0.3)];
+            let mut rates = || {
+                let mut r = vec![gemm_gflops(256, t, 0.3), rust_gemm_gflops(256, t, 0.3)];
+                if rust {
+                    r.push(rust_grouped_gemm_gflops(256, 6, t, 0.3));
+                }
+                r
+            };
             let measured = update_secs_between(&cfg, critics == 4, t as i32, 20, 7, &mut rates);
             crate::group_mlp::set_rust_products(rust_default);
             let (secs, rates) = measured?;
             let (gemm, rust_gemm) = (rates[0], rates[1]);
+            let rust_grouped = rates.get(2).copied();
             let f = sac_update_flops(
                 wakesteer_export::runtime::OBS_DIM as i64,
                 cfg.sac.hidden,
@@ -395,6 +407,7 @@ pub fn run(opts: &BenchOptions) -> Result<BenchReport> {
                 agents,
                 gemm_gflops: gemm,
                 rust_gemm_gflops: rust_gemm,
+                rust_grouped_gflops: rust_grouped,
                 rust_products: rust,
             });
         }
@@ -562,7 +575,17 @@ impl fmt::Display for BenchReport {
                 100.0 * u.efficiency(),
                 u.own_gemm_gflops(),
                 if u.rust_products {
-                    format!(", {:.0} % of MKL's", 100.0 * u.gflops() / u.gemm_gflops)
+                    format!(
+                        ", {:.0} % of MKL's{}",
+                        100.0 * u.gflops() / u.gemm_gflops,
+                        u.rust_grouped_gflops.map_or(String::new(), |g| format!(
+                            "; {:.0} % of the Rust products' rate on six groups of 256^3 \
+                             with their operands in L3, as the update meets them ({:.1} \
+                             GFLOP/s, in turn)",
+                            100.0 * u.gflops() / g,
+                            g
+                        ))
+                    )
                 } else {
                     String::new()
                 },

@@ -777,6 +777,7 @@ pub fn group_gemm(
     if let Finish::MaskPositive(mask) = finish {
         assert_eq!(mask.len(), groups * m * n, "mask");
     }
+    let timed = crate::product_timing::enabled().then(std::time::Instant::now);
     let path = best_path();
     fn view(d: &[f32], layout: Layout, g: usize, rows: usize, cols: usize) -> View<'_> {
         let d = &d[g * rows * cols..(g + 1) * rows * cols];
@@ -827,6 +828,31 @@ pub fn group_gemm(
             item = last;
         }
     });
+    if let Some(t0) = timed {
+        let layout = |l: Layout| match l {
+            Layout::RowMajor => "row-major",
+            Layout::Transposed => "transposed",
+        };
+        let start = match start {
+            Start::Zero => "zero",
+            Start::Bias(_) => "bias",
+            Start::Current => "current",
+        };
+        let finish = match finish {
+            Finish::Plain => "plain",
+            Finish::Relu => "relu",
+            Finish::MaskPositive(_) => "relu mask",
+        };
+        crate::product_timing::record(
+            format!(
+                "g{groups} {m}x{n}x{k}, A {}, B {}, {start}, {finish}",
+                layout(a_layout),
+                layout(b_layout)
+            ),
+            t0.elapsed().as_secs_f64(),
+            2.0 * (groups * m * n * k) as f64,
+        );
+    }
 }
 
 /// The output's pointer, shared with the team (each thread writes its own columns).

@@ -247,6 +247,57 @@ pub fn rust_gemm_gflops(n: usize, threads: usize, min_secs: f64) -> f64 {
     rate
 }
 
+/// The Rust products' rate on the shape the update's products have: `groups` products of
+/// `n x n` by `n x n` in one [`crate::fma_gemm::group_gemm`] call (the critics' layers are
+/// six such groups for three agents), the forward's start and finish (bias, ReLU), every
+/// group's A, B and C distinct. With the paper's sizes they do not fit in L2 together (six
+/// groups of 768 KB against 2 MB here), so each group's operands come from L3, as in the
+/// update, where every product reads what earlier operations wrote; [`rust_gemm_gflops`]
+/// repeats one product on matrices that stay in L2. Measured as [`rust_gemm_gflops`] (the
+/// median after a warm-up), FLOPs counted over the groups.
+///
+/// # Panics
+/// If `n`, `groups` or `threads` is 0 or `min_secs` is not finite.
+pub fn rust_grouped_gemm_gflops(n: usize, groups: usize, threads: usize, min_secs: f64) -> f64 {
+    use crate::fma_gemm::{aligned, group_gemm, Finish, Layout, Start};
+    assert!(
+        n > 0 && groups > 0 && threads > 0 && min_secs.is_finite(),
+        "rust_grouped_gemm_gflops({n}, {groups}, {threads}, {min_secs})"
+    );
+    let previous = tch::get_num_threads();
+    tch::set_num_threads(threads as i32);
+    let len = groups * n * n;
+    let (mut ab, mut bb, mut cb) = (Vec::new(), Vec::new(), Vec::new());
+    let (a, b, c) = (
+        aligned(&mut ab, len),
+        aligned(&mut bb, len),
+        aligned(&mut cb, len),
+    );
+    for (i, v) in a.iter_mut().enumerate() {
+        *v = ((i * 7919) % 1000) as f32 / 1000.0 - 0.3;
+    }
+    for (i, v) in b.iter_mut().enumerate() {
+        *v = ((i * 104_729) % 1000) as f32 / 1000.0 - 0.3;
+    }
+    let bias = vec![0.01f32; groups * n];
+    let (a, b) = (&*a, &*b);
+    let product = || {
+        group_gemm(
+            c,
+            a,
+            Layout::RowMajor,
+            b,
+            Layout::RowMajor,
+            (groups, n, n, n),
+            Start::Bias(&bias),
+            Finish::Relu,
+        )
+    };
+    let rate = median_rate(2.0 * groups as f64 * (n as f64).powi(3), min_secs, product);
+    tch::set_num_threads(previous);
+    rate
+}
+
 /// What `scripts/bench_sac_pytorch.py` measured: the CleanRL-style PyTorch SAC update of the
 /// same networks, per agent update, and the build and environment it ran with.
 #[derive(Clone, Debug, Deserialize)]
@@ -524,6 +575,12 @@ mod tests {
     #[test]
     fn rust_gemm_rate_is_positive() {
         let r = rust_gemm_gflops(32, 1, 0.01);
+        assert!(r.is_finite() && r > 0.0, "{r}");
+    }
+
+    #[test]
+    fn rust_grouped_gemm_rate_is_positive() {
+        let r = rust_grouped_gemm_gflops(32, 3, 1, 0.01);
         assert!(r.is_finite() && r > 0.0, "{r}");
     }
 

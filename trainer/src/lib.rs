@@ -22,6 +22,7 @@ pub mod lagrangian;
 pub mod metrics;
 pub mod objective;
 mod omp_team;
+pub mod product_timing;
 pub mod replay;
 pub mod reproduce;
 pub mod sac;

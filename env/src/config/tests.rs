@@ -194,7 +194,9 @@ fn values_that_mean_nothing_are_refused_by_key() {
         "paper-lagrangian.toml",
         "paper-lagrangian-blind-yaw.toml",
         "paper-lagrangian-validated.toml",
+        "paper-lagrangian-quiet.toml",
         "ablation/lagrangian-no-yaw-term.toml",
+        "ablation/lagrangian-quiet-no-yaw-term.toml",
         "ablation/penalty-power-units.toml",
     ] {
         let path = format!("{}/../configs/{p}", env!("CARGO_MANIFEST_DIR"));

@@ -206,45 +206,11 @@ fn median_rate(flops: f64, min_secs: f64, mut product: impl FnMut()) -> f64 {
 /// # Panics
 /// If `n` or `threads` is 0 or `min_secs` is not finite.
 pub fn rust_gemm_gflops(n: usize, threads: usize, min_secs: f64) -> f64 {
-    use crate::fma_gemm::{aligned, group_gemm, Finish, Layout, Start};
     assert!(
         n > 0 && threads > 0 && min_secs.is_finite(),
         "rust_gemm_gflops({n}, {threads}, {min_secs})"
     );
-    let previous = tch::get_num_threads();
-    tch::set_num_threads(threads as i32);
-    // Each matrix at a 64-byte boundary, as libtorch places the update's tensors: B is read
-    // in place, and with its rows across cache lines (a `Vec`'s 16-byte alignment, by the
-    // allocator's chance) this product ran 10-40 % slower here, which made the rate, and
-    // every efficiency against it, depend on where the allocator put B.
-    let (mut ab, mut bb, mut cb) = (Vec::new(), Vec::new(), Vec::new());
-    let (a, b, c) = (
-        aligned(&mut ab, n * n),
-        aligned(&mut bb, n * n),
-        aligned(&mut cb, n * n),
-    );
-    for (i, v) in a.iter_mut().enumerate() {
-        *v = ((i * 7919) % 1000) as f32 / 1000.0;
-    }
-    for (i, v) in b.iter_mut().enumerate() {
-        *v = ((i * 104_729) % 1000) as f32 / 1000.0;
-    }
-    let (a, b) = (&*a, &*b);
-    let product = || {
-        group_gemm(
-            c,
-            a,
-            Layout::RowMajor,
-            b,
-            Layout::RowMajor,
-            (1, n, n, n),
-            Start::Zero,
-            Finish::Plain,
-        )
-    };
-    let rate = median_rate(2.0 * (n as f64).powi(3), min_secs, product);
-    tch::set_num_threads(previous);
-    rate
+    rust_products_rate(n, 1, threads, min_secs, false)
 }
 
 /// The Rust products' rate on the shape the update's products have: `groups` products of
@@ -259,13 +225,30 @@ pub fn rust_gemm_gflops(n: usize, threads: usize, min_secs: f64) -> f64 {
 /// # Panics
 /// If `n`, `groups` or `threads` is 0 or `min_secs` is not finite.
 pub fn rust_grouped_gemm_gflops(n: usize, groups: usize, threads: usize, min_secs: f64) -> f64 {
-    use crate::fma_gemm::{aligned, group_gemm, Finish, Layout, Start};
     assert!(
         n > 0 && groups > 0 && threads > 0 && min_secs.is_finite(),
         "rust_grouped_gemm_gflops({n}, {groups}, {threads}, {min_secs})"
     );
+    rust_products_rate(n, groups, threads, min_secs, true)
+}
+
+/// `groups` products of `n x n` by `n x n` in one `group_gemm` call, distinct operands per
+/// group, with the forward's bias and ReLU (`forward`) or from zero to a plain store; the
+/// median rate over the groups' FLOPs with `threads` libtorch threads (restored after).
+fn rust_products_rate(
+    n: usize,
+    groups: usize,
+    threads: usize,
+    min_secs: f64,
+    forward: bool,
+) -> f64 {
+    use crate::fma_gemm::{aligned, group_gemm, Finish, Layout, Start};
     let previous = tch::get_num_threads();
     tch::set_num_threads(threads as i32);
+    // Each matrix at a 64-byte boundary, as libtorch places the update's tensors: B is read
+    // in place, and with its rows across cache lines (a `Vec`'s 16-byte alignment, by the
+    // allocator's chance) this product ran 10-40 % slower here, which made the rate, and
+    // every efficiency against it, depend on where the allocator put B.
     let len = groups * n * n;
     let (mut ab, mut bb, mut cb) = (Vec::new(), Vec::new(), Vec::new());
     let (a, b, c) = (
@@ -274,12 +257,17 @@ pub fn rust_grouped_gemm_gflops(n: usize, groups: usize, threads: usize, min_sec
         aligned(&mut cb, len),
     );
     for (i, v) in a.iter_mut().enumerate() {
-        *v = ((i * 7919) % 1000) as f32 / 1000.0 - 0.3;
+        *v = ((i * 7919) % 1000) as f32 / 1000.0;
     }
     for (i, v) in b.iter_mut().enumerate() {
-        *v = ((i * 104_729) % 1000) as f32 / 1000.0 - 0.3;
+        *v = ((i * 104_729) % 1000) as f32 / 1000.0;
     }
     let bias = vec![0.01f32; groups * n];
+    let (start, finish) = if forward {
+        (Start::Bias(&bias), Finish::Relu)
+    } else {
+        (Start::Zero, Finish::Plain)
+    };
     let (a, b) = (&*a, &*b);
     let product = || {
         group_gemm(
@@ -289,8 +277,8 @@ pub fn rust_grouped_gemm_gflops(n: usize, groups: usize, threads: usize, min_sec
             b,
             Layout::RowMajor,
             (groups, n, n, n),
-            Start::Bias(&bias),
-            Finish::Relu,
+            start,
+            finish,
         )
     };
     let rate = median_rate(2.0 * groups as f64 * (n as f64).powi(3), min_secs, product);

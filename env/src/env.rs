@@ -32,7 +32,7 @@ pub fn header_for(cfg: &EnvConfig, provenance: Provenance) -> BlobHeader {
     h.yaw_max_deg = cfg.yaw_limit_deg as f32;
     h.yaw_rate_deg_s = cfg.yaw_rate_deg_s as f32;
     h.action_mode = cfg.action_mode as u8;
-    h.yaw_deadband_deg = cfg.yaw_deadband_deg as f32;
+    h.yaw_deadband_deg = cfg.effective_yaw_deadband_deg() as f32;
     h.obs_ranges[4] = wakesteer_export::ObsRange {
         lo: -cfg.yaw_limit_deg as f32,
         hi: cfg.yaw_limit_deg as f32,

@@ -128,6 +128,24 @@ pub struct EnvConfig {
     /// turbine does what training saw). 0: none, the paper's set-up.
     #[serde(skip_serializing_if = "is_zero")]
     pub yaw_deadband_deg: f64,
+    /// Yaw dead band of the unconstrained agents (`delta_max = "none"`), deg; unset: the same
+    /// as `yaw_deadband_deg`. Unconstrained agents hold 20-30 deg offsets, where the wake's
+    /// meandering moves their targets by more than a band sized for the constrained agents'
+    /// few degrees (reports/paper-lagrangian-quiet: 4 deg kept the constrained
+    /// representatives within the owner's caps, the unconstrained one needed 8).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub yaw_deadband_unconstrained_deg: Option<f64>,
+}
+
+impl EnvConfig {
+    /// The dead band this config's agents run with, deg: `yaw_deadband_unconstrained_deg`
+    /// when they are unconstrained and it is set, `yaw_deadband_deg` otherwise.
+    pub fn effective_yaw_deadband_deg(&self) -> f64 {
+        match (self.delta_max.pct(), self.yaw_deadband_unconstrained_deg) {
+            (None, Some(band)) => band,
+            _ => self.yaw_deadband_deg,
+        }
+    }
 }
 
 impl Default for EnvConfig {
@@ -158,6 +176,7 @@ impl Default for EnvConfig {
             wd_deg: 270.0,
             wake: wakesteer_sim::WakeModels::default(),
             yaw_deadband_deg: 0.0,
+            yaw_deadband_unconstrained_deg: None,
         }
     }
 }

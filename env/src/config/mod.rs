@@ -153,6 +153,9 @@ impl Config {
             }
         };
         finite_nonneg("env.yaw_deadband_deg", e.yaw_deadband_deg)?;
+        if let Some(band) = e.yaw_deadband_unconstrained_deg {
+            finite_nonneg("env.yaw_deadband_unconstrained_deg", band)?;
+        }
         finite_nonneg("train.penalty_scale", t.penalty_scale)?;
         finite_nonneg("train.yaw_travel_cost", t.yaw_travel_cost)?;
         if t.warm_start_static_boxes > 0 {

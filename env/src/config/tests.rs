@@ -195,6 +195,7 @@ fn values_that_mean_nothing_are_refused_by_key() {
         "paper-lagrangian-blind-yaw.toml",
         "paper-lagrangian-validated.toml",
         "paper-lagrangian-quiet.toml",
+        "paper-lagrangian-quiet-wide.toml",
         "ablation/lagrangian-no-yaw-term.toml",
         "ablation/lagrangian-quiet-no-yaw-term.toml",
         "ablation/penalty-power-units.toml",
@@ -202,4 +203,38 @@ fn values_that_mean_nothing_are_refused_by_key() {
         let path = format!("{}/../configs/{p}", env!("CARGO_MANIFEST_DIR"));
         Config::load(std::path::Path::new(&path)).unwrap();
     }
+}
+
+#[test]
+fn the_unconstrained_agents_can_have_their_own_dead_band() {
+    let provenance = wakesteer_export::Provenance {
+        source: wakesteer_export::Source::Trained,
+        config_hash: 0,
+        seed: 0,
+        train_steps: 0,
+        delta_max_pct: None,
+    };
+    let text = "[env]\nyaw_deadband_deg = 4.0\nyaw_deadband_unconstrained_deg = 8.0\n";
+    let c = Config::from_toml(text).unwrap();
+    assert_eq!(c.env.effective_yaw_deadband_deg(), 4.0);
+    let header = crate::env::header_for(&c.env, provenance);
+    assert_eq!(header.yaw_deadband_deg, 4.0);
+    let mut free = c.clone();
+    free.env.delta_max = DeltaMax::parse("none").unwrap();
+    assert_eq!(free.env.effective_yaw_deadband_deg(), 8.0);
+    let header = crate::env::header_for(&free.env, provenance);
+    assert_eq!(header.yaw_deadband_deg, 8.0);
+    // Unset, the unconstrained agents run with env.yaw_deadband_deg; the saved config reads
+    // back the same either way.
+    let mut plain =
+        Config::from_toml("[env]\nyaw_deadband_deg = 4.0\ndelta_max = \"none\"").unwrap();
+    assert_eq!(plain.env.effective_yaw_deadband_deg(), 4.0);
+    assert!(!toml::to_string(&plain).unwrap().contains("unconstrained"));
+    assert_eq!(
+        Config::from_toml(&toml::to_string(&free).unwrap()).unwrap(),
+        free
+    );
+    plain.env.yaw_deadband_unconstrained_deg = Some(-1.0);
+    let e = plain.validate().unwrap_err().to_string();
+    assert!(e.contains("yaw_deadband_unconstrained_deg"), "{e}");
 }

@@ -189,7 +189,7 @@ pub fn section(rep: &Report, md: &mut String) {
         let bands = bands_of(&run);
         any |= !bands.is_empty();
         let trained = Config::load(&run.join("config.toml"))
-            .map(|(c, _)| c.env.yaw_deadband_deg)
+            .map(|(c, _)| c.env.effective_yaw_deadband_deg())
             .unwrap_or(0.0);
         let (text, caps) = row(
             g,

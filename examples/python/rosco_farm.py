@@ -8,7 +8,7 @@ process of its own; the turbines are ROSCO's compiled DISCON with its ZeroMQ cli
 NREL 5-MW tuned by ROSCO's toolbox), each in ROSCO's simple simulation with steady inflow
 (``wakesteer.rosco_sim``; there are no wakes). Needs ``scripts/setup-rosco.sh`` first.
 
-    python examples/python/rosco_farm.py --policy reports/paper/policies/dmax-none.bin \\
+    python examples/python/rosco_farm.py --policy reports/paper-first-study/policies/dmax-none.bin \\
         --out docs/figures/rosco_yaw.png
 """
 
@@ -41,7 +41,7 @@ def serve(policy, address, n, conn):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--policy", default="reports/paper/policies/dmax-none.bin")
+    ap.add_argument("--policy", default="reports/paper-first-study/policies/dmax-none.bin")
     ap.add_argument("--turbines", type=int, default=3)
     ap.add_argument("--wind-speed", type=float, default=10.0, help="steady inflow of every turbine, m/s")
     ap.add_argument("--duration", type=float, default=300.0, help="simulated time, s")

@@ -1,5 +1,6 @@
 //! Writes the v1 fixtures in `tests/fixtures/v1/`: two small format-v1 blobs and, for them
-//! and for the shipped `reports/paper/policies/dmax-20.bin`, every command the runtime gives
+//! and for the first study's trained `paper-dmax-20.bin` (a copy of
+//! `reports/paper-first-study/policies/dmax-20.bin`), every command the runtime gives
 //! over the first 1,000 samples of the fault trace (seed 7, 3 turbines).
 //!
 //! The committed files were written by the format-v1 runtime (commit 7c81492). Do not
@@ -7,13 +8,12 @@
 //! runtime still gives those bits, which is only a check while the bits are the old code's.
 //! Run: `cargo run -p wakesteer-tests --example v1_fixtures -- tests/fixtures/v1`.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use wakesteer_export::{encode_v1_unchecked, synthetic, trace, ActionMode};
 use wakesteer_tests::{host_commands, write_command_bits, FIXTURE_TRACE_SAMPLES};
 
 fn main() {
     let dir = PathBuf::from(std::env::args().nth(1).expect("usage: v1_fixtures DIR"));
-    let repo = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     let tr = trace::synthetic_trace(7, FIXTURE_TRACE_SAMPLES, 3);
 
     let setpoint = synthetic::synthetic_policy(17, 3, &[16, 8]);
@@ -37,7 +37,7 @@ fn main() {
         )
         .unwrap();
     }
-    let shipped = std::fs::read(repo.join("reports/paper/policies/dmax-20.bin")).unwrap();
+    let shipped = std::fs::read(dir.join("paper-dmax-20.bin")).unwrap();
     let cmds = host_commands(&shipped, &tr);
     std::fs::write(
         dir.join("paper-dmax-20.commands"),

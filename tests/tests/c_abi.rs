@@ -190,7 +190,7 @@ fn policies() -> Vec<(String, Vec<u8>)> {
         ),
         (
             "shipped trained v1 dmax-20".into(),
-            read("reports/paper/policies/dmax-20.bin"),
+            read("tests/fixtures/v1/paper-dmax-20.bin"),
         ),
     ]
 }

@@ -36,10 +36,7 @@ fn v1_blobs_give_the_v1_runtimes_commands_bit_for_bit() {
     let cases = [
         ("small-setpoint", fixture("small-setpoint.bin")),
         ("small-yaw-change", fixture("small-yaw-change.bin")),
-        (
-            "paper-dmax-20",
-            std::fs::read(repo().join("reports/paper/policies/dmax-20.bin")).unwrap(),
-        ),
+        ("paper-dmax-20", fixture("paper-dmax-20.bin")),
     ];
     for (name, blob) in cases {
         let want = read_command_bits(&fixture(&format!("{name}.commands"))).unwrap();
@@ -73,7 +70,7 @@ fn the_v1_writer_reproduces_the_v1_fixtures_byte_for_byte() {
         assert_eq!(p.header().provenance.source, Source::Synthetic);
         assert_eq!(encode_v1_unchecked(&spec_of(&p)).unwrap(), old, "{name}");
     }
-    let shipped = std::fs::read(repo().join("reports/paper/policies/dmax-20.bin")).unwrap();
+    let shipped = fixture("paper-dmax-20.bin");
     let a = AlignedBytes::new(&shipped);
     let p = Policy::from_bytes(a.as_bytes()).unwrap();
     assert_eq!(p.header().provenance.source, Source::Trained);

@@ -474,7 +474,7 @@ fn study_runs_skips_resumes_and_reports() {
         "{rd}"
     );
     assert!(
-        rd.contains("| dmax-none_seed-1 | - (penalty run) |"),
+        rd.contains("| dmax-none_seed-1 | - (unconstrained) |"),
         "{rd}"
     );
     assert!(rd.contains("![lambda Delta_max 20](figures/lambda_dmax-20.png)"));

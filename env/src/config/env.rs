@@ -131,8 +131,9 @@ pub struct EnvConfig {
     /// Yaw dead band of the unconstrained agents (`delta_max = "none"`), deg; unset: the same
     /// as `yaw_deadband_deg`. Unconstrained agents hold 20-30 deg offsets, where the wake's
     /// meandering moves their targets by more than a band sized for the constrained agents'
-    /// few degrees (reports/paper-lagrangian-quiet: 4 deg kept the constrained
-    /// representatives within the owner's caps, the unconstrained one needed 8).
+    /// few degrees (reports/paper: 4 deg kept the constrained representatives within the
+    /// owner's caps, the unconstrained one needed 8 at commissioning). Training with the
+    /// wider band cost 10 points of gain there (reports/pilots/unconstrained-wide-band).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub yaw_deadband_unconstrained_deg: Option<f64>,
 }

@@ -195,7 +195,6 @@ fn values_that_mean_nothing_are_refused_by_key() {
         "paper-lagrangian-blind-yaw.toml",
         "paper-lagrangian-validated.toml",
         "paper-lagrangian-quiet.toml",
-        "paper-lagrangian-quiet-wide.toml",
         "ablation/lagrangian-no-yaw-term.toml",
         "ablation/lagrangian-quiet-no-yaw-term.toml",
         "ablation/penalty-power-units.toml",

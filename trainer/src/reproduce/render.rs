@@ -500,6 +500,10 @@ fn lambda_section(rep: &Report, md: &mut String) {
                     num(LambdaTrace::tail_mean(&l.cost)),
                     num(LambdaTrace::tail_mean(&l.cost_q))
                 ),
+                // An unconstrained run has no constraint to weigh, whatever its method.
+                None if r.spec.delta_max.pct().is_none() => {
+                    writeln!(md, "| {} | - (unconstrained) | | |", r.spec.name)
+                }
                 None => writeln!(md, "| {} | - (penalty run) | | |", r.spec.name),
             };
         }

@@ -177,8 +177,8 @@ crate::group_kernels::kernel! {
         k: &Coefficients,
     ) {
         for (((x, &g), m), v) in x.iter_mut().zip(g).zip(m.iter_mut()).zip(v.iter_mut()) {
-            *m += k.one_minus_b1 * (g - *m);
-            *v += k.one_minus_b2 * (g * g - *v);
+            *m = flushed(*m + k.one_minus_b1 * (g - *m));
+            *v = flushed(*v + k.one_minus_b2 * (g * g - *v));
             *x += *m / (denominator(*v, k.eps_c2) / k.scale);
         }
     }
@@ -191,6 +191,25 @@ crate::group_kernels::kernel! {
         for (t, &s) in t.iter_mut().zip(s) {
             *t += tau * (s - *t);
         }
+    }
+}
+
+/// `x`, or 0 where `x` is subnormal (below `f32::MIN_POSITIVE` in size). Why: where a
+/// gradient is 0 (a ReLU unit that no sample of the batch activates, which is a third of
+/// the critics' second layer late in a paper run) the moments decay toward 0 and, in f32,
+/// stop short of it: `m + 0.1 (0 - m)` rounds back to `m` once `m` is a few units of the
+/// last subnormal place, so `m` stays subnormal for good, and every operation on a
+/// subnormal takes a microcode assist on x86. Measured in a paper run at 95,000 steps:
+/// Adam's pass 8.9 % of the wall time, 40 % of the products' (`docs/trainer.md`). The value
+/// flushed is below 1.2e-38; the parameter step it gives is at most that over eps sqrt(c2)
+/// times lr, which vanishes against any parameter above 1e-30, so the parameters keep
+/// their bits and only the moments' stuck residues become 0.
+#[inline(always)]
+fn flushed(x: f32) -> f32 {
+    if x.abs() < f32::MIN_POSITIVE {
+        0.0
+    } else {
+        x
     }
 }
 
@@ -239,6 +258,49 @@ mod tests {
             }
         }
         assert!(denominator(f32::NAN, 1e-9).is_nan());
+    }
+
+    /// A gradient that stops (a ReLU unit no sample activates): written out without the
+    /// flush, the first moment sticks a few units above 0 in the last subnormal place, with
+    /// it the moment reaches 0, and the parameters keep the bits of the unflushed
+    /// arithmetic all the way.
+    #[test]
+    fn moments_stuck_in_subnormals_become_zero_and_the_parameters_keep_their_bits() {
+        let mut x = [0.02f32, -1.5, 3e-3, 0.7];
+        let mut m = [1e-3f32, -2e-4, 5e-6, 0.0];
+        let mut v = [1e-6f32, 4e-8, 1e-10, 0.0];
+        let (mut xr, mut mr, mut vr) = (x, m, v);
+        let g = [0.0f32; 4];
+        for t in 1..=3000 {
+            let c1 = 1.0 - Adam::B1.powi(t);
+            let c2_sqrt = (1.0 - Adam::B2.powi(t)).sqrt();
+            let k = Coefficients {
+                one_minus_b1: (1.0 - Adam::B1) as f32,
+                one_minus_b2: (1.0 - Adam::B2) as f32,
+                eps_c2: (Adam::EPS * c2_sqrt) as f32,
+                scale: (-3e-4 * c2_sqrt / c1) as f32,
+            };
+            fused_step(&mut x, &g, &mut m, &mut v, &k);
+            for i in 0..4 {
+                mr[i] += k.one_minus_b1 * (g[i] - mr[i]);
+                vr[i] += k.one_minus_b2 * (g[i] * g[i] - vr[i]);
+                xr[i] += mr[i] / (denominator(vr[i], k.eps_c2) / k.scale);
+            }
+        }
+        assert!(mr[..3].iter().all(|m| m.is_subnormal()), "{mr:?}");
+        assert_eq!(m, [0.0; 4]);
+        assert_eq!(x.map(f32::to_bits), xr.map(f32::to_bits));
+        assert!(v.iter().all(|v| *v == 0.0 || v.is_normal()), "{v:?}");
+        // A NaN moment stays NaN (a diverged run is not hidden).
+        let mut m = [f32::NAN];
+        let k = Coefficients {
+            one_minus_b1: 0.1,
+            one_minus_b2: 0.001,
+            eps_c2: 1e-9,
+            scale: -1e-3,
+        };
+        fused_step(&mut [0.0], &[0.0], &mut m, &mut [0.0], &k);
+        assert!(m[0].is_nan());
     }
 
     /// The fused pass against PyTorch's single-tensor Adam written with libtorch's

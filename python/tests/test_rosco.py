@@ -15,7 +15,9 @@ import wakesteer
 from wakesteer import rosco
 
 REPO = pathlib.Path(__file__).resolve().parent.parent.parent
-BLOB = REPO / "reports" / "paper" / "policies" / "dmax-none.bin"
+# The first study's unconstrained blob (format v1, no dead band): it steers every turbine
+# within the few minutes simulated here, so the yaw path under test is exercised.
+BLOB = REPO / "reports" / "paper-first-study" / "policies" / "dmax-none.bin"
 
 
 def measurements(zmq_id, t, ws=10.0, heading=0.0, vane=0.0, status=1):

@@ -33,7 +33,9 @@ from wakesteer import rosco as wrosco
 from wakesteer import rosco_sim
 
 REPO = pathlib.Path(__file__).resolve().parent.parent.parent
-BLOB = REPO / "reports" / "paper" / "policies" / "dmax-none.bin"
+# The first study's unconstrained blob (format v1, no dead band): it steers every turbine
+# within the few minutes simulated here, so the yaw path under test is exercised.
+BLOB = REPO / "reports" / "paper-first-study" / "policies" / "dmax-none.bin"
 DURATION_S = 240.0
 STEPS = 24  # control instants 0, 10, ..., 230 s
 DT_S = 0.05

@@ -34,6 +34,7 @@ use std::path::{Path, PathBuf};
 use wakesteer_env::config::Config;
 use wakesteer_env::env::header_for;
 use wakesteer_env::episodes::pool_box;
+use wakesteer_env::eval::many_boxes::parse_seed_list;
 use wakesteer_env::eval::{evaluation_env, within_fraction};
 use wakesteer_env::static_yaw::{evaluate_point_series, StaticSearch};
 use wakesteer_export::{Provenance, Source};
@@ -46,17 +47,6 @@ type Failure = Box<dyn std::error::Error + Send + Sync>;
 type Setting = ([f64; 2], Option<f64>);
 
 /// `1-3,7` -> 1, 2, 3, 7.
-fn parse_boxes(s: &str) -> Result<Vec<u64>, Failure> {
-    let mut out = Vec::new();
-    for part in s.split(',').map(str::trim).filter(|p| !p.is_empty()) {
-        match part.split_once('-') {
-            Some((a, b)) => out.extend(a.parse::<u64>()?..=b.parse::<u64>()?),
-            None => out.push(part.parse()?),
-        }
-    }
-    Ok(out)
-}
-
 /// `5:-21,-5:21:10` -> ([5, -21], None), ([-5, 21], Some(10)): yaw offsets, deg, and the
 /// limit the figure marks, pp.
 fn parse_settings(s: &str) -> Result<Vec<Setting>, Failure> {
@@ -154,7 +144,7 @@ fn main() -> Result<(), Failure> {
         match a.as_str() {
             "--config" => config = value()?.into(),
             "--settings" => settings = parse_settings(&value()?)?,
-            "--boxes" => boxes = parse_boxes(&value()?)?,
+            "--boxes" => boxes = parse_seed_list("--boxes", &value()?)?,
             "--grid" => settings = read_grid(Path::new(&value()?))?,
             "--threads" => threads = value()?.parse()?,
             "--from-csv" => from_csv = Some(value()?.into()),

@@ -24,6 +24,7 @@
 use std::path::PathBuf;
 use wakesteer_env::config::Config;
 use wakesteer_env::episodes::pool_box;
+use wakesteer_env::eval::many_boxes::parse_seed_list;
 use wakesteer_env::eval::{evaluation_env, within_fraction};
 use wakesteer_sim::parallel::map_in_order;
 
@@ -43,17 +44,6 @@ where
         .filter(|p| !p.is_empty())
         .map(|p| p.parse::<T>().map_err(Into::into))
         .collect()
-}
-
-fn parse_boxes(s: &str) -> Result<Vec<u64>, Failure> {
-    let mut out = Vec::new();
-    for part in s.split(',').map(str::trim).filter(|p| !p.is_empty()) {
-        match part.split_once('-') {
-            Some((a, b)) => out.extend(a.parse::<u64>()?..=b.parse::<u64>()?),
-            None => out.push(part.parse()?),
-        }
-    }
-    Ok(out)
 }
 
 fn parse_bases(s: &str) -> Result<Vec<[f64; 2]>, Failure> {
@@ -169,7 +159,7 @@ fn main() -> Result<(), Failure> {
         let mut value = || args.next().ok_or(format!("{a} needs a value"));
         match a.as_str() {
             "--config" => config = value()?.into(),
-            "--boxes" => boxes = parse_boxes(&value()?)?,
+            "--boxes" => boxes = parse_seed_list("--boxes", &value()?)?,
             "--bases" => bases = parse_bases(&value()?)?,
             "--delta-max" => dmaxes = parse_list(&value()?)?,
             "--targets" => targets = parse_list(&value()?)?,

@@ -4,7 +4,39 @@
 //! policy keeps its limit.
 
 use super::EvalSummary;
+use crate::error::{Error, Result};
 use std::fmt::Write as _;
+
+/// Parse box (or run) seeds given as "1-6", "1,3,5" or "1-3,7" for the command-line flag
+/// `flag` (named in the error): `trainer eval --box-seeds`, `trainer reproduce --seeds` and
+/// the examples' `--boxes`.
+pub fn parse_seed_list(flag: &str, s: &str) -> Result<Vec<u64>> {
+    let mut out = Vec::new();
+    for part in s.split(',').map(str::trim).filter(|p| !p.is_empty()) {
+        let bad = || {
+            Error::Usage(format!(
+                "{flag}: '{part}' is not a seed or a range like 1-6"
+            ))
+        };
+        match part.split_once('-') {
+            Some((a, b)) => {
+                let (a, b): (u64, u64) = (
+                    a.trim().parse().map_err(|_| bad())?,
+                    b.trim().parse().map_err(|_| bad())?,
+                );
+                if b < a {
+                    return Err(bad());
+                }
+                out.extend(a..=b);
+            }
+            None => out.push(part.parse().map_err(|_| bad())?),
+        }
+    }
+    if out.is_empty() {
+        return Err(Error::Usage(format!("{flag}: no seed given")));
+    }
+    Ok(out)
+}
 
 /// The fraction of the analysis region a policy must keep within Delta_max on a box to
 /// count as within there (the studies' criterion, issue 18; the static reference of

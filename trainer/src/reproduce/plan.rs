@@ -57,31 +57,7 @@ pub fn parse_seeds(s: &str) -> Result<Vec<u64>> {
 
 /// [`parse_seeds`] for the command-line flag `flag` (named in the error).
 pub fn parse_seed_list(flag: &str, s: &str) -> Result<Vec<u64>> {
-    let mut out = Vec::new();
-    for part in s.split(',').map(str::trim).filter(|p| !p.is_empty()) {
-        let bad = || {
-            Error::Usage(format!(
-                "{flag}: '{part}' is not a seed or a range like 1-6"
-            ))
-        };
-        match part.split_once('-') {
-            Some((a, b)) => {
-                let (a, b): (u64, u64) = (
-                    a.trim().parse().map_err(|_| bad())?,
-                    b.trim().parse().map_err(|_| bad())?,
-                );
-                if b < a {
-                    return Err(bad());
-                }
-                out.extend(a..=b);
-            }
-            None => out.push(part.parse().map_err(|_| bad())?),
-        }
-    }
-    if out.is_empty() {
-        return Err(Error::Usage(format!("{flag}: no seed given")));
-    }
-    Ok(out)
+    Ok(wakesteer_env::eval::many_boxes::parse_seed_list(flag, s)?)
 }
 
 /// Parse "10,20,30,none".

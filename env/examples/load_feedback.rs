@@ -12,7 +12,8 @@
 //! its settings can be chosen on training boxes and scored on unseen ones. Prints one CSV
 //! row per (box, base setting, Delta_max, target, gain): power gain, mean rainflow Delta and
 //! the within-limit fraction over the analysis region, the mean scale there, and the
-//! busiest turbine's yaw travel (deg/h) and direction reversals (/h).
+//! busiest turbine's yaw travel (deg/h) and direction reversals (/h), as the evaluation
+//! counts them (`eval::activity::yaw_activity`).
 //!
 //! ```text
 //! cargo build --release -p wakesteer-env --example load_feedback
@@ -24,6 +25,7 @@
 use std::path::PathBuf;
 use wakesteer_env::config::Config;
 use wakesteer_env::episodes::pool_box;
+use wakesteer_env::eval::activity::{yaw_activity, YawActivity};
 use wakesteer_env::eval::many_boxes::parse_seed_list;
 use wakesteer_env::eval::{evaluation_env, within_fraction};
 use wakesteer_sim::parallel::map_in_order;
@@ -85,10 +87,8 @@ fn run(cfg: &Config, c: Case) -> Result<Outcome, Failure> {
     let mut setpoints = vec![0.0; n];
     let (mut pa, mut pb, mut scale_sum) = (0.0, 0.0, 0.0);
     let mut series = Vec::new();
-    let mut travel = vec![0.0; n];
-    let mut reversals = vec![0usize; n];
-    let mut last_dir = vec![0i8; n];
-    let mut last_yaw: Option<Vec<f64>> = None;
+    // Each turbine's yaw over the analysis region, for the evaluation's activity measure.
+    let mut yaw_series: Vec<Vec<f64>> = vec![Vec::new(); n];
     for k in 0..steps {
         setpoints[0] = scale * c.base[0];
         if n > 1 {
@@ -102,50 +102,36 @@ fn run(cfg: &Config, c: Case) -> Result<Outcome, Failure> {
             .as_ref()
             .ok_or("the load model is off")?
             .delta_pct;
-        let yaw: Vec<f64> = env
-            .agents_farm()
-            .turbines()
-            .iter()
-            .map(|t| t.actuator.yaw_deg)
-            .collect();
         let t = (k + 1) as f64 * dt;
         if t >= ANALYSIS_FROM_S {
             pa += r.power_agent_kw;
             pb += r.power_baseline_kw;
             scale_sum += scale;
             series.push(delta);
-            if let Some(prev) = &last_yaw {
-                for i in 0..n {
-                    let d = yaw[i] - prev[i];
-                    travel[i] += d.abs();
-                    let dir = if d > 1e-9 {
-                        1
-                    } else if d < -1e-9 {
-                        -1
-                    } else {
-                        0
-                    };
-                    if dir != 0 {
-                        if last_dir[i] != 0 && dir != last_dir[i] {
-                            reversals[i] += 1;
-                        }
-                        last_dir[i] = dir;
-                    }
-                }
+            for (yaws, turbine) in yaw_series.iter_mut().zip(env.agents_farm().turbines()) {
+                yaws.push(turbine.actuator.yaw_deg);
             }
-            last_yaw = Some(yaw);
         }
         scale =
             (scale - c.gain * (delta - c.target_frac * c.delta_max) / c.delta_max).clamp(0.0, 1.0);
     }
-    let hours = (DURATION_S - ANALYSIS_FROM_S) / 3600.0;
+    let activity: Vec<YawActivity> = yaw_series
+        .iter()
+        .map(|y| yaw_activity(y, dt, cfg.env.yaw_rate_deg_s))
+        .collect();
     Ok(Outcome {
         power_gain: if pb > 0.0 { pa / pb - 1.0 } else { 0.0 },
         delta_mean: series.iter().sum::<f64>() / series.len().max(1) as f64,
         within: within_fraction(&series, Some(c.delta_max)),
         scale_mean: scale_sum / series.len().max(1) as f64,
-        travel_deg_h: travel.iter().cloned().fold(0.0, f64::max) / hours,
-        reversals_h: *reversals.iter().max().unwrap_or(&0) as f64 / hours,
+        travel_deg_h: activity
+            .iter()
+            .map(|a| a.travel_deg_per_h)
+            .fold(0.0, f64::max),
+        reversals_h: activity
+            .iter()
+            .map(|a| a.reversals_per_h)
+            .fold(0.0, f64::max),
     })
 }
 

@@ -130,6 +130,64 @@ impl<'a> Pieces<'a> {
     }
 }
 
+/// A pointer the team's threads share, each using it only for its own items.
+struct Shared<T>(*mut T);
+
+// SAFETY: `map_on_team` hands every thread disjoint items (`share`), and `T: Send` lets an
+// item, or a result, be used on another thread.
+unsafe impl<T: Send> Sync for Shared<T> {}
+
+impl<T> Shared<T> {
+    /// Element `i` (a method, so that closures capture the whole `Shared`, not its field).
+    ///
+    /// # Safety
+    /// `i` is inside the slice the pointer came from, and no other thread uses element `i`.
+    #[allow(clippy::mut_from_ref)]
+    unsafe fn at(&self, i: usize) -> &mut T {
+        &mut *self.0.add(i)
+    }
+}
+
+/// `f` of every item, the items shared out in order over up to `threads` threads of the
+/// team (thread `t` of `n` takes `share(items.len(), t, n)`), the results in item order.
+///
+/// For work that runs between the update's regions (the environments' steps): on the
+/// team, the threads that take the update's next region are the ones that just ran,
+/// already awake, where threads of our own leave libgomp's to sleep and wake again, on a
+/// virtual machine at a cost of 10-40 % of the next update (`docs/trainer.md`, *Stepping
+/// on the team*). A panic in `f` is caught on its thread and raised again on the caller
+/// once the region is over, as joining a scoped thread would.
+pub(crate) fn map_on_team<T: Send, R: Send>(
+    items: &mut [T],
+    threads: usize,
+    f: &(dyn Fn(&mut T) -> R + Sync),
+) -> Vec<R> {
+    let len = items.len();
+    let mut out: Vec<Option<R>> = (0..len).map(|_| None).collect();
+    let panicked: std::sync::Mutex<Option<Box<dyn std::any::Any + Send>>> = Default::default();
+    let (inp, outp) = (Shared(items.as_mut_ptr()), Shared(out.as_mut_ptr()));
+    on_team(threads.clamp(1, len.max(1)), &|t, n| {
+        let run = || {
+            for i in share(len, t, n) {
+                // SAFETY: `share` gives item `i` to this thread alone, and `items` and
+                // `out` outlive the region.
+                let (item, slot) = unsafe { (inp.at(i), outp.at(i)) };
+                *slot = Some(f(item));
+            }
+        };
+        if let Err(p) = std::panic::catch_unwind(std::panic::AssertUnwindSafe(run)) {
+            let mut first = panicked.lock().unwrap_or_else(|e| e.into_inner());
+            first.get_or_insert(p);
+        }
+    });
+    if let Some(p) = panicked.into_inner().unwrap_or_else(|e| e.into_inner()) {
+        std::panic::resume_unwind(p);
+    }
+    out.into_iter()
+        .map(|r| r.expect("every item is mapped once"))
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -164,5 +222,34 @@ mod tests {
         });
         assert!(out.iter().enumerate().all(|(i, &v)| v == i as f32 + 0.5));
         assert_eq!(team.into_inner(), 2);
+    }
+
+    /// Every item mapped once, in order, on one to three threads; a panic on a team thread
+    /// reaches the caller with its message, after the region.
+    #[test]
+    fn a_map_on_the_team_keeps_the_order_and_its_panics() {
+        tch::set_num_threads(2);
+        for threads in 1..4 {
+            let mut items: Vec<u64> = (0..15).collect();
+            let out = map_on_team(&mut items, threads, &|v| {
+                *v += 1;
+                *v * 10
+            });
+            assert_eq!(items, (1..16).collect::<Vec<_>>());
+            assert_eq!(out, (1..16).map(|v| v * 10).collect::<Vec<_>>());
+        }
+        let mut items: Vec<u64> = (0..15).collect();
+        let caught = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            map_on_team(&mut items, 2, &|v| {
+                assert!(*v != 12, "item twelve");
+            })
+        }));
+        let p = caught.expect_err("the panic reaches the caller");
+        let msg = p
+            .downcast_ref::<&str>()
+            .copied()
+            .or_else(|| p.downcast_ref::<String>().map(String::as_str))
+            .unwrap_or("");
+        assert!(msg.contains("item twelve"), "{msg}");
     }
 }

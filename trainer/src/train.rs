@@ -214,13 +214,28 @@ fn probe_envs(cfg: &Config) -> usize {
     }
 }
 
-/// Step every environment with its actions, `threads` worker threads.
+/// Step every environment with its actions on `threads` threads: libgomp's team, the
+/// threads the update runs on next (`on_team`), or with `on_team = false` scoped threads
+/// of our own (the overlapped loop, whose update holds the team meanwhile). Either way each
+/// environment steps alone, so the results are the same.
 fn step_envs(
     envs: &mut [FarmEnv],
     actions: &[Vec<f32>],
     threads: usize,
     global_step: usize,
+    on_team: bool,
 ) -> Result<Vec<StepResult>> {
+    let at = |source| Error::Env {
+        at: format!("environment step {global_step}"),
+        source,
+    };
+    if on_team {
+        let mut jobs: Vec<(&mut FarmEnv, &Vec<f32>)> = envs.iter_mut().zip(actions).collect();
+        return crate::omp_team::map_on_team(&mut jobs, threads, &|(env, a)| env.step(a))
+            .into_iter()
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(at);
+    }
     let chunk = envs.len().div_ceil(threads.max(1));
     let results = std::thread::scope(|s| {
         let handles: Vec<_> = envs
@@ -241,10 +256,7 @@ fn step_envs(
             .map(|h| h.join().unwrap_or_else(|p| std::panic::resume_unwind(p)))
             .collect::<Result<Vec<Vec<_>>, _>>()
     })
-    .map_err(|source| Error::Env {
-        at: format!("environment step {global_step}"),
-        source,
-    })?;
+    .map_err(at)?;
     Ok(results.into_iter().flatten().collect())
 }
 
@@ -511,7 +523,7 @@ pub fn train_steps(
             // the buffer as it was before this step (`train.overlap_updates`).
             let at = l.global_step;
             let (stepped, su) = std::thread::scope(|s| {
-                let h = s.spawn(|| step_envs(&mut envs, &actions, threads, at));
+                let h = s.spawn(|| step_envs(&mut envs, &actions, threads, at, false));
                 let su = update(cfg, &mut l, &mut losses);
                 let stepped = h.join().unwrap_or_else(|p| std::panic::resume_unwind(p));
                 (stepped, su)
@@ -519,7 +531,7 @@ pub fn train_steps(
             (stepped?, Some(su))
         } else {
             (
-                step_envs(&mut envs, &actions, threads, l.global_step)?,
+                step_envs(&mut envs, &actions, threads, l.global_step, true)?,
                 None,
             )
         };

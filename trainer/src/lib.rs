@@ -66,13 +66,18 @@ pub fn keep_freed_tensors_in_the_heap() {
 }
 
 /// libgomp's spin count for the trainer's process, unless the user set `GOMP_SPINCOUNT` or
-/// `OMP_WAIT_POLICY`. libtorch's OpenMP threads spin after every parallel region (the
-/// default is 300,000 spins) before they sleep; after each batched update they then spin on
-/// the cores the environment workers need next. 20,000 spins keep the update's back-to-back
-/// products warm and let the workers have the cores: measured here (`trainer bench
-/// --native-child`, paper config, one run each) 364 environment steps/s with the default,
-/// 438 and 472 with 20,000, 296 with `OMP_WAIT_POLICY=PASSIVE`.
-pub const GOMP_SPINCOUNT: &str = "20000";
+/// `OMP_WAIT_POLICY`: how long libtorch's OpenMP threads spin after a parallel region
+/// before they sleep (one spin is about 18 ns here). The environments step on the same
+/// team as the update (`omp_team::map_on_team`), so nothing else needs the cores between
+/// the loop's regions, and 3,000,000 spins (about 50 ms) keep the team awake through every
+/// gap of a vector step while still letting it sleep through checkpoints: 1.10-1.14x the
+/// environment steps/s of 20,000 spins in alternated 30,000-step paper runs
+/// (`docs/trainer.md`, *Stepping on the team*). 20,000 was right while the environments
+/// stepped on threads of their own, which the spinning team kept from the cores (364
+/// environment steps/s with libgomp's default of 300,000 then, 438 and 472 with 20,000);
+/// it still is for `train.overlap_updates`, whose stepping thread runs beside the team
+/// (set `GOMP_SPINCOUNT=20000` for such runs: 1.12-1.16x there).
+pub const GOMP_SPINCOUNT: &str = "3000000";
 
 /// libgomp reads its settings when libtorch is loaded, before `main`: so `main` sets
 /// [`GOMP_SPINCOUNT`] and replaces the process with itself, once (a marker variable stops a

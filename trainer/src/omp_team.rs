@@ -133,8 +133,8 @@ impl<'a> Pieces<'a> {
 /// A pointer the team's threads share, each using it only for its own items.
 struct Shared<T>(*mut T);
 
-// SAFETY: `map_on_team` hands every thread disjoint items (`share`), and `T: Send` lets an
-// item, or a result, be used on another thread.
+// SAFETY: `map_on_team` hands every item to one thread (its counter), and `T: Send` lets
+// an item, or a result, be used on another thread.
 unsafe impl<T: Send> Sync for Shared<T> {}
 
 impl<T> Shared<T> {
@@ -148,8 +148,9 @@ impl<T> Shared<T> {
     }
 }
 
-/// `f` of every item, the items shared out in order over up to `threads` threads of the
-/// team (thread `t` of `n` takes `share(items.len(), t, n)`), the results in item order.
+/// `f` of every item on up to `threads` threads of the team, each thread taking the next
+/// item not yet taken (the environments' steps differ in cost: a replayed baseline farm
+/// halves one), the results in item order.
 ///
 /// For work that runs between the update's regions (the environments' steps): on the
 /// team, the threads that take the update's next region are the ones that just ran,
@@ -166,14 +167,17 @@ pub(crate) fn map_on_team<T: Send, R: Send>(
     let mut out: Vec<Option<R>> = (0..len).map(|_| None).collect();
     let panicked: std::sync::Mutex<Option<Box<dyn std::any::Any + Send>>> = Default::default();
     let (inp, outp) = (Shared(items.as_mut_ptr()), Shared(out.as_mut_ptr()));
-    on_team(threads.clamp(1, len.max(1)), &|t, n| {
-        let run = || {
-            for i in share(len, t, n) {
-                // SAFETY: `share` gives item `i` to this thread alone, and `items` and
-                // `out` outlive the region.
-                let (item, slot) = unsafe { (inp.at(i), outp.at(i)) };
-                *slot = Some(f(item));
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    on_team(threads.clamp(1, len.max(1)), &|_, _| {
+        let run = || loop {
+            let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            if i >= len {
+                break;
             }
+            // SAFETY: the counter gives item `i` to this thread alone, and `items` and
+            // `out` outlive the region.
+            let (item, slot) = unsafe { (inp.at(i), outp.at(i)) };
+            *slot = Some(f(item));
         };
         if let Err(p) = std::panic::catch_unwind(std::panic::AssertUnwindSafe(run)) {
             let mut first = panicked.lock().unwrap_or_else(|e| e.into_inner());

@@ -99,19 +99,21 @@ pub(crate) fn share(items: usize, t: usize, n: usize) -> Range<usize> {
     (items * t / n)..(items * (t + 1) / n)
 }
 
-/// A mutable slice that the team's threads write in disjoint pieces.
-pub(crate) struct Pieces<'a> {
-    ptr: *mut f32,
+/// A mutable slice that the team's threads write in disjoint pieces (the kernels' f32
+/// outputs, or [`map_on_team`]'s items and results).
+pub(crate) struct Pieces<'a, T = f32> {
+    ptr: *mut T,
     len: usize,
-    _slice: std::marker::PhantomData<&'a mut [f32]>,
+    _slice: std::marker::PhantomData<&'a mut [T]>,
 }
 
-// SAFETY: threads only ever get disjoint ranges of the slice ([`Pieces::range`]'s contract).
-unsafe impl Sync for Pieces<'_> {}
+// SAFETY: threads only ever get disjoint ranges of the slice ([`Pieces::range`]'s
+// contract), and `T: Send` lets an element be used on another thread.
+unsafe impl<T: Send> Sync for Pieces<'_, T> {}
 
-impl<'a> Pieces<'a> {
+impl<'a, T> Pieces<'a, T> {
     /// Share `s` out.
-    pub(crate) fn new(s: &'a mut [f32]) -> Self {
+    pub(crate) fn new(s: &'a mut [T]) -> Self {
         Pieces {
             ptr: s.as_mut_ptr(),
             len: s.len(),
@@ -124,27 +126,9 @@ impl<'a> Pieces<'a> {
     /// # Safety
     /// No two calls alive at the same time may have overlapping ranges.
     #[allow(clippy::mut_from_ref)]
-    pub(crate) unsafe fn range(&self, r: Range<usize>) -> &mut [f32] {
+    pub(crate) unsafe fn range(&self, r: Range<usize>) -> &mut [T] {
         assert!(r.start <= r.end && r.end <= self.len);
         std::slice::from_raw_parts_mut(self.ptr.add(r.start), r.end - r.start)
-    }
-}
-
-/// A pointer the team's threads share, each using it only for its own items.
-struct Shared<T>(*mut T);
-
-// SAFETY: `map_on_team` hands every item to one thread (its counter), and `T: Send` lets
-// an item, or a result, be used on another thread.
-unsafe impl<T: Send> Sync for Shared<T> {}
-
-impl<T> Shared<T> {
-    /// Element `i` (a method, so that closures capture the whole `Shared`, not its field).
-    ///
-    /// # Safety
-    /// `i` is inside the slice the pointer came from, and no other thread uses element `i`.
-    #[allow(clippy::mut_from_ref)]
-    unsafe fn at(&self, i: usize) -> &mut T {
-        &mut *self.0.add(i)
     }
 }
 
@@ -166,7 +150,7 @@ pub(crate) fn map_on_team<T: Send, R: Send>(
     let len = items.len();
     let mut out: Vec<Option<R>> = (0..len).map(|_| None).collect();
     let panicked: std::sync::Mutex<Option<Box<dyn std::any::Any + Send>>> = Default::default();
-    let (inp, outp) = (Shared(items.as_mut_ptr()), Shared(out.as_mut_ptr()));
+    let (inp, outp) = (Pieces::new(items), Pieces::new(&mut out));
     let next = std::sync::atomic::AtomicUsize::new(0);
     on_team(threads.clamp(1, len.max(1)), &|_, _| {
         let run = || loop {
@@ -174,9 +158,9 @@ pub(crate) fn map_on_team<T: Send, R: Send>(
             if i >= len {
                 break;
             }
-            // SAFETY: the counter gives item `i` to this thread alone, and `items` and
-            // `out` outlive the region.
-            let (item, slot) = unsafe { (inp.at(i), outp.at(i)) };
+            // SAFETY: the counter gives item `i` to this thread alone.
+            let (item, slot) =
+                unsafe { (&mut inp.range(i..i + 1)[0], &mut outp.range(i..i + 1)[0]) };
             *slot = Some(f(item));
         };
         if let Err(p) = std::panic::catch_unwind(std::panic::AssertUnwindSafe(run)) {

@@ -138,9 +138,8 @@ impl<'a, T> Pieces<'a, T> {
 ///
 /// For work that runs between the update's regions (the environments' steps): on the
 /// team, the threads that take the update's next region are the ones that just ran,
-/// already awake, where threads of our own leave libgomp's to sleep and wake again, on a
-/// virtual machine at a cost of 10-40 % of the next update (`docs/trainer.md`, *Stepping
-/// on the team*). A panic in `f` is caught on its thread and raised again on the caller
+/// already awake, where threads of our own leave libgomp's to sleep and to be woken, and
+/// moved between cores, by the next update (`docs/trainer.md`, *Stepping on the team*). A panic in `f` is caught on its thread and raised again on the caller
 /// once the region is over, as joining a scoped thread would.
 pub(crate) fn map_on_team<T: Send, R: Send>(
     items: &mut [T],
